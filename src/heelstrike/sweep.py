@@ -32,6 +32,7 @@ import shutil
 import tomllib
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -68,16 +69,22 @@ def _si(value, key):
     if isinstance(value, (int, float)):
         return float(value)
     if isinstance(value, str):
-        from .units import registry
-
-        try:
-            q = registry().Quantity(value)
-        except Exception:                       # a name such as a preset: keep the text
-            return value
-        return float(q.to_base_units().magnitude)
+        return _si_text(value)
     if isinstance(value, (list, tuple)):
         return [_si(v, key) for v in value]
     return value
+
+
+@lru_cache(maxsize=4096)
+def _si_text(value):
+    # cached: a grid's values repeat in every row of the table
+    from .units import registry
+
+    try:
+        q = registry().Quantity(value)
+    except Exception:                           # a name such as a preset: keep the text
+        return value
+    return float(q.to_base_units().magnitude)
 
 
 def _draw(key, dist, n, rng, problems):
@@ -326,14 +333,14 @@ def _assemble(spec, parts, out):
     table = params.merge(results, on="condition_id", how="left")
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     table.attrs = {}
-    table.to_parquet(tmp, index=False)
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     # record which spec made the table, so a rerun can tell it is complete
-    t = pq.read_table(tmp)
-    meta = dict(t.schema.metadata or {})
+    arrow = pa.Table.from_pandas(table, preserve_index=False)
+    meta = dict(arrow.schema.metadata or {})
     meta[b"heelstrike_sweep_digest"] = spec.digest.encode()
-    pq.write_table(t.replace_schema_metadata(meta), tmp)
+    pq.write_table(arrow.replace_schema_metadata(meta), tmp)
     os.replace(tmp, out)
     return table
 

@@ -125,33 +125,49 @@ def rnea(P, q, qd, qdd, gravity, joint_force, joint_torque, support=0.0):
 
 
 @njit(cache=True)
-def mass_matrix(P, q):
-    """M(q) = sum over bodies of m J_v^T J_v + I J_w^T J_w.
+def mass_and_bias(P, q, qd, M, h, scratch):
+    """M(q) and h(q, qd) in one pass, written into M (6, 6) and h (6,) (Kane's form):
 
-    The centre-of-mass Jacobians of a planar chain are columns of unit vectors
-    and lever arms, so M costs a few dozen multiplications; the thesis's
-    unit-acceleration method (six passes of `rnea`, Eqs. 4.10-4.13) gives the same
-    matrix and is the test's cross-check (tests/physics/test_eom_vs_sympy.py).
+        M = sum m J_v^T J_v + I J_w^T J_w,   h = sum m J_v^T (dJ_v/dt qd + g y_hat)
+
+    over the four bodies. The centre-of-mass Jacobians of a planar chain are columns
+    of unit vectors and lever arms, and its J_w are constant (so rotation adds
+    nothing to h): a few dozen multiplications, no recursion. `scratch` is (4, 6).
+    The tests check M against Lagrange's equations (SymPy) and against the thesis's
+    unit-acceleration method (six passes of `rnea`, Eqs. 4.10-4.13), and h against
+    both Lagrange and `rnea`.
     """
-    M = np.zeros((6, 6))
+    g = P[L.GRAVITY]
+    M[:, :] = 0.0
     m0 = P[L.FOOT_MASS]
     M[0, 0] = m0
     M[1, 1] = m0
     M[2, 2] = P[L.FOOT_INERTIA]
+    for r in range(6):
+        h[r] = 0.0
+    h[1] = m0 * g
     dx, dy = foot_offset(P, q[2], L.ANKLE_U)
-    # J_v columns of the current link's centre of mass (x, y, phi, theta1..3) and the
-    # lever arms l_j de/dtheta_j of the links below, in one allocation
-    scratch = np.empty((4, 6))
+    w0 = qd[2]
+    # J_v columns of the current link's centre of mass (x, y, phi, theta1..3), and the
+    # lever arms l_j de/dtheta_j of the links
     jx = scratch[0]
     jy = scratch[1]
     lever_x = scratch[2]
     lever_y = scratch[3]
+    # centripetal acceleration (zero joint accelerations) of the current link's distal
+    # joint, starting at the ankle
+    ax = -w0 * w0 * dx
+    ay = -w0 * w0 * dy
     for i in range(3):
         b = L.LINK0 + L.LINK_STRIDE * i
         m = P[b + L.L_MASS]
         length = P[b + L.L_LENGTH]
-        lever_x[i] = -length * np.sin(q[3 + i])
-        lever_y[i] = length * np.cos(q[3 + i])
+        frac = P[b + L.L_COM]
+        c = np.cos(q[3 + i])
+        s = np.sin(q[3 + i])
+        w = qd[3 + i]
+        lever_x[i] = -length * s
+        lever_y[i] = length * c
         jx[:] = 0.0
         jy[:] = 0.0
         jx[0] = 1.0
@@ -161,25 +177,38 @@ def mass_matrix(P, q):
         for j in range(i):
             jx[3 + j] = lever_x[j]
             jy[3 + j] = lever_y[j]
-        frac = P[b + L.L_COM]
         jx[3 + i] = frac * lever_x[i]
         jy[3 + i] = frac * lever_y[i]
+        com_ax = ax - frac * length * w * w * c
+        com_ay = ay - frac * length * w * w * s + g
         for r in range(4 + i):
-            for c in range(r, 4 + i):
-                M[r, c] += m * (jx[r] * jx[c] + jy[r] * jy[c])
+            h[r] += m * (jx[r] * com_ax + jy[r] * com_ay)
+            for col in range(r, 4 + i):
+                M[r, col] += m * (jx[r] * jx[col] + jy[r] * jy[col])
         M[3 + i, 3 + i] += P[b + L.L_INERTIA]
+        ax -= length * w * w * c
+        ay -= length * w * w * s
     for r in range(6):
-        for c in range(r):
-            M[r, c] = M[c, r]
+        for col in range(r):
+            M[r, col] = M[col, r]
+
+
+@njit(cache=True)
+def mass_matrix(P, q):
+    """M(q) (`mass_and_bias`)."""
+    M = np.empty((6, 6))
+    h = np.empty(6)
+    mass_and_bias(P, q, np.zeros(6), M, h, np.empty((4, 6)))
     return M
 
 
 @njit(cache=True)
 def bias_forces(P, q, qd):
-    """h(q, qd): centrifugal, Coriolis and gravity terms (zero acceleration)."""
-    jf = np.empty((3, 2))
-    jt = np.empty(3)
-    return rnea(P, q, qd, np.zeros(6), P[L.GRAVITY], jf, jt)
+    """h(q, qd): centrifugal, Coriolis and gravity terms (`mass_and_bias`)."""
+    M = np.empty((6, 6))
+    h = np.empty(6)
+    mass_and_bias(P, q, qd, M, h, np.empty((4, 6)))
+    return h
 
 
 @njit(cache=True)
@@ -252,6 +281,34 @@ def _element(P, k, z, closes_chain, closing_deflection):
 
 
 @njit(cache=True)
+def _chain_rest(P, p, z):
+    """Deflection of all but the last element of point p's chain."""
+    first = p * L.MAX_LAYERS
+    rest = 0.0
+    for i in range(int(P[L.LAYER_COUNT + p]) - 1):
+        rest += z[first + i]
+    return rest
+
+
+@njit(cache=True)
+def _chain_force(P, p, depth, rate, z, engaged, rest):
+    """(force, elastic energy) of point p's chain of elements in series (`layered_chain`)."""
+    n = int(P[L.LAYER_COUNT + p])
+    first = p * L.MAX_LAYERS
+    # a second pass over the (at most MAX_LAYERS) elements in `layered_chain` instead
+    # of scratch arrays: this runs at every right-hand-side evaluation
+    num = rate
+    den = 0.0
+    elastic = 0.0
+    for i in range(n):
+        zi, spring, damper = _element(P, first + i, z, engaged and i == n - 1, depth - rest)
+        elastic += spring * zi / (P[L.LAYER0 + (first + i) * L.LAYER_STRIDE + L.E_B] + 1.0)
+        num += spring / damper
+        den += 1.0 / damper
+    return (num / den if engaged else 0.0), elastic
+
+
+@njit(cache=True)
 def layered_chain(P, p, depth, rate, z, engaged, zdot):
     """Force of the chain of elements in series at point p; fills zdot for its elements.
 
@@ -265,20 +322,8 @@ def layered_chain(P, p, depth, rate, z, engaged, zdot):
     """
     n = int(P[L.LAYER_COUNT + p])
     first = p * L.MAX_LAYERS
-    # two passes over the (at most MAX_LAYERS) elements instead of scratch arrays:
-    # this runs at every right-hand-side evaluation, where allocations dominate
-    rest = 0.0
-    for i in range(n - 1):
-        rest += z[first + i]
-    num = rate
-    den = 0.0
-    elastic = 0.0
-    for i in range(n):
-        zi, spring, damper = _element(P, first + i, z, engaged and i == n - 1, depth - rest)
-        elastic += spring * zi / (P[L.LAYER0 + (first + i) * L.LAYER_STRIDE + L.E_B] + 1.0)
-        num += spring / damper
-        den += 1.0 / damper
-    force = num / den if engaged else 0.0
+    rest = _chain_rest(P, p, z)
+    force, elastic = _chain_force(P, p, depth, rate, z, engaged, rest)
     dissipation = 0.0
     for i in range(n):
         _, spring, damper = _element(P, first + i, z, engaged and i == n - 1, depth - rest)
@@ -419,8 +464,13 @@ def torque_generalized(tau):
 def accelerations(P, q, qd, tau, Q_contact):
     """Solve M qdd = Q_tau + Q_contact - h on the free coordinates. Q_contact is
     overwritten with the right-hand side (the callers build it for this call only)."""
-    M = mass_matrix(P, q)
-    h = bias_forces(P, q, qd)
+    # one allocation for M, h, qdd and mass_and_bias's scratch (this runs at every
+    # evaluation, where allocations were a third of the cost)
+    buf = np.empty((12, 6))
+    M = buf[0:6]
+    h = buf[6]
+    qdd = buf[7]
+    mass_and_bias(P, q, qd, M, h, buf[8:12])
     # Q_tau = (0, 0, -ta, ta - tk, tk - th, th), written out: no temporaries
     rhs = Q_contact
     rhs[0] -= h[0]
@@ -429,7 +479,7 @@ def accelerations(P, q, qd, tau, Q_contact):
     rhs[3] += tau[0] - tau[1] - h[3]
     rhs[4] += tau[1] - tau[2] - h[4]
     rhs[5] += tau[2] - h[5]
-    qdd = np.zeros(6)
+    qdd[:] = 0.0
     for j in range(6):
         if not np.isfinite(rhs[j]):
             # a diverging trial stage: report NaN so the integrator rejects the step
@@ -440,6 +490,10 @@ def accelerations(P, q, qd, tau, Q_contact):
     for j in range(6):
         if P[L.FREE + j] != 0.0:
             n += 1
+    if n == 6:
+        qdd[:] = rhs
+        solve_spd(M, qdd)
+        return qdd
     if n == 0:
         return qdd
     Mf = np.empty((n, n))
@@ -596,18 +650,26 @@ def observe(P, x, out):
 
 @njit(cache=True)
 def observe_grf(P, states):
-    """Vertical GRF (N) per row of `states`: the contact law alone, no dynamics."""
+    """Vertical GRF (N) per row of `states`: the normal contact law alone (no friction,
+    energy or dynamics), as `contact_forces` computes it."""
     out = np.empty(states.shape[0])
-    forces = np.empty((L.N_POINTS, 2))
-    energy = np.empty(2)
-    zdot = np.empty(2 * L.MAX_LAYERS)
-    active = np.empty(L.N_POINTS, dtype=np.bool_)
+    layered = P[L.CONTACT_LAW] == L.LAW_LAYERED
     for i in range(states.shape[0]):
         x = states[i]
+        q = x[L.Q:L.Q + 6]
+        qd = x[L.QD:L.QD + 6]
+        z = x[L.LAYERS:L.FLAGS]
+        total = 0.0
         for p in range(L.N_POINTS):
-            active[p] = x[L.FLAGS + p] > 0.5
-        contact_forces(P, x, active, forces, energy, zdot)
-        out[i] = forces[0, 1] + forces[1, 1]
+            if x[L.FLAGS + p] <= 0.5:
+                continue
+            _, y, _, vy, _, _ = point_kinematics(P, q, qd, p)
+            if layered:
+                fn, _ = _chain_force(P, p, -y, -vy, z, True, _chain_rest(P, p, z))
+            else:
+                fn, _ = normal_law(P, -y, -vy)
+            total += fn
+        out[i] = total
     return out
 
 

@@ -176,11 +176,11 @@ def _scan_events(P, D, hermite, h, y, y_new, g, inside, pushing, layered, theta_
 
 
 @njit(cache=True)
-def _write_samples(D, hermite, h, y, t, sample_times, i_sample, samples, work):
+def _write_samples(D, hermite, h, y, t, sample_times, i_sample, samples):
     """Interpolate the samples that fall inside the step [t, t + h]; returns the next."""
     while i_sample < sample_times.shape[0] and sample_times[i_sample] <= t + h:
-        _interpolate(D, hermite, h, y, (sample_times[i_sample] - t) / h, work)
-        samples[i_sample, :] = work
+        # straight into the row: a slice copy per sample cost more than the interpolation
+        _interpolate(D, hermite, h, y, (sample_times[i_sample] - t) / h, samples[i_sample])
         i_sample += 1
     return i_sample
 
@@ -274,7 +274,6 @@ def adaptive(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
     n = x0.shape[0]
     y = x0.copy()
     y_new = np.empty(n)
-    y_try = np.empty(n)
     K = np.empty((_N_STAGES + 1, n))
     g = np.empty((L.N_POINTS, 2))
     inside = np.empty(L.N_POINTS, dtype=np.bool_)
@@ -338,8 +337,7 @@ def adaptive(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
             n_rhs += _N_STAGES
 
         t_new = t + h_taken
-        i_sample = _write_samples(K, False, h_taken, y, t, sample_times, i_sample, samples,
-                                  y_try)
+        i_sample = _write_samples(K, False, h_taken, y, t, sample_times, i_sample, samples)
         y[:] = y_new
         t = t_new
         n_steps += 1
@@ -391,9 +389,9 @@ JACOBIAN_AGE = 20
 
 @njit(cache=True)
 def _jacobian_columns(P):
-    """The state components the right-hand side depends on: q, qdot, the layer
-    deflections in use, the time. (The energy accumulators and the flags feed
-    nothing back; their columns are zero.)"""
+    """The state components the right-hand side depends on: q and qdot first, in
+    order (`_factor` relies on it), then the layer deflections in use and the time.
+    (The energy accumulators and the flags feed nothing back; their columns are zero.)"""
     cols = np.empty(L.N_STATE, dtype=np.int64)
     n = 0
     for j in range(12):
@@ -412,28 +410,40 @@ def _jacobian_columns(P):
 
 @njit(cache=True)
 def _jacobian(P, y, active, f0, cols, J, work, f1):
-    """Forward-difference Jacobian of rhs on the columns `cols`; returns the rhs count."""
-    J[:, :] = 0.0
+    """Forward-difference Jacobian of rhs on the columns `cols`, stored compact:
+    J[:, a] = d rhs / d y[cols[a]] (the other columns are zero). The rows of q are
+    exact: q' = qdot. Returns the rhs count."""
     work[:] = y
-    for c in cols:
+    for a in range(cols.shape[0]):
+        c = cols[a]
         step = 1.5e-8 * max(1.0, abs(y[c]))
         work[c] = y[c] + step
         rhs(P, work, active, f1)
         for i in range(y.shape[0]):
-            J[i, c] = (f1[i] - f0[i]) / step
+            J[i, a] = (f1[i] - f0[i]) / step
         work[c] = y[c]
+    for i in range(6):
+        J[L.Q + i, :] = 0.0
+        J[L.Q + i, 6 + i] = 1.0
     return cols.shape[0]
 
 
 @njit(cache=True)
 def _factor(J, h, cols, W, piv):
-    """W = I - h gamma J on the columns (and rows) `cols`, LU-factored in place with
-    partial pivoting; False if singular. The other columns of J are zero, so the
-    other components follow from these (`_solve_stage`)."""
-    m = cols.shape[0]
+    """Factor the step's matrix I - h gamma J on the columns `cols`.
+
+    The rows of q say k_q = b_q + h gamma k_qdot, which eliminates k_q: what is left is
+    the block of qdot, the layers and the time (`cols[6:]`, 11 of 17 unknowns for a
+    two-layer chain), W = I - hg J_rr - hg^2 J_rq, LU-factored in place with partial
+    pivoting. False if singular. `_solve_stage` recovers the rest."""
+    m = cols.shape[0] - 6
+    hg = h * _RGAMMA
     for a in range(m):
+        row = cols[6 + a]
         for b in range(m):
-            W[a, b] = -h * _RGAMMA * J[cols[a], cols[b]]
+            W[a, b] = -hg * J[row, 6 + b]
+        for b in range(6):                      # through k_q = b_q + hg k_qdot
+            W[a, b] -= hg * hg * J[row, b]
         W[a, a] += 1.0
     for k in range(m):
         p = k
@@ -461,24 +471,32 @@ def _factor(J, h, cols, W, piv):
 
 @njit(cache=True)
 def _solve_stage(W, piv, J, h, cols, others, b, work):
-    """Solve (I - h gamma J) k = b in place: the `cols` block by the factored W, then
-    k_B = b_B + h gamma J_BA k_A for the components whose columns are zero."""
-    m = cols.shape[0]
+    """Solve (I - h gamma J) k = b in place with the factors of `_factor`: the reduced
+    block, then k_q = b_q + hg k_qdot, then k_B = b_B + hg J_B k for the rows outside
+    `cols` whose rates depend on the state (`others`)."""
+    m = cols.shape[0] - 6
+    hg = h * _RGAMMA
     for a in range(m):
-        work[a] = b[cols[a]]
-    _solve_factored(W, piv, work[:m])
+        row = cols[6 + a]
+        acc = 0.0
+        for j in range(6):
+            acc += J[row, j] * b[L.Q + j]
+        work[a] = b[row] + hg * acc
+    _solve_factored(W, piv, work, m)
     for a in range(m):
-        b[cols[a]] = work[a]
+        b[cols[6 + a]] = work[a]
+    for j in range(6):
+        b[L.Q + j] += hg * work[j]
     for i in others:
         acc = 0.0
-        for a in range(m):
-            acc += J[i, cols[a]] * work[a]
-        b[i] += h * _RGAMMA * acc
+        for a in range(cols.shape[0]):
+            acc += J[i, a] * b[cols[a]]
+        b[i] += hg * acc
 
 
 @njit(cache=True)
-def _solve_factored(W, piv, b):
-    n = b.shape[0]
+def _solve_factored(W, piv, b, n):
+    """Solve with the LU factors of `_factor` for the first n entries of b, in place."""
     for k in range(n):
         p = piv[k]
         if p != k:
@@ -502,6 +520,7 @@ def _ros_step(P, y, h, active, f0, J, W, piv, cols, others, K, y_new, y_hat, arg
     """One ROS34PW2 step of size h (W already factored for this h):
     (I - h gamma J) k_i = h f(y + sum a_ij k_j) + h J sum g_ij k_j."""
     n = y.shape[0]
+    m = cols.shape[0]
     for s in range(_R_STAGES):
         if s == 0:
             f[:] = f0
@@ -512,16 +531,17 @@ def _ros_step(P, y, h, active, f0, J, W, piv, cols, others, K, y_new, y_hat, arg
                     acc += _RA[s, j] * K[j, i]
                 arg[i] = y[i] + acc
             rhs(P, arg, active, f)
-        for c in cols:
+        # g = sum_j g_sj k_j on the Jacobian's columns, then K_s = h (f + J g)
+        for a in range(m):
             acc = 0.0
             for j in range(s):
-                acc += _RG[s, j] * K[j, c]
-            g[c] = acc
+                acc += _RG[s, j] * K[j, cols[a]]
+            g[a] = acc
         for i in range(n):
             acc = f[i]
             if s > 0:
-                for c in cols:
-                    acc += J[i, c] * g[c]
+                for a in range(m):
+                    acc += J[i, a] * g[a]
             K[s, i] = h * acc
         _solve_stage(W, piv, J, h, cols, others, K[s], work)
     for i in range(n):
@@ -560,13 +580,13 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
     y_new = H[1]
     f1 = H[2]
     y_hat = np.empty(n)
-    y_try = np.empty(n)
     arg = np.empty(n)
     f = np.empty(n)
     g_stage = np.empty(n)
     K = np.empty((_R_STAGES, n))
-    J = np.zeros((n, n))
-    W = np.empty((n, n))
+    cols = _jacobian_columns(P)
+    J = np.zeros((n, cols.shape[0]))      # compact: J[:, a] is the column cols[a]
+    W = np.empty((cols.shape[0], cols.shape[0]))
     piv = np.empty(n, dtype=np.int64)
     work = np.empty(n)
     g = np.empty((L.N_POINTS, 2))
@@ -575,10 +595,9 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
     active = np.empty(L.N_POINTS, dtype=np.bool_)
     theta_fn = np.empty((L.N_POINTS, 2))
     layered = P[L.CONTACT_LAW] == L.LAW_LAYERED
-    cols = _jacobian_columns(P)
-    is_col = np.zeros(n, dtype=np.bool_)
-    is_col[cols] = True
-    others = np.nonzero(~is_col)[0]
+    # of the rows outside `cols`, only the energy accumulators depend on the state (the
+    # flags, unused layers and the time have constant rates)
+    others = np.array([L.DISSIPATED, L.ACTUATOR])
     _initial_flags(P, y, g, inside, pushing, active, layered)
 
     t = t0
@@ -656,8 +675,7 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
             n_rhs += _R_STAGES
 
         t_new = t + h_taken
-        i_sample = _write_samples(H, True, h_taken, y, t, sample_times, i_sample, samples,
-                                  y_try)
+        i_sample = _write_samples(H, True, h_taken, y, t, sample_times, i_sample, samples)
         y[:] = y_new
         t = t_new
         n_steps += 1
