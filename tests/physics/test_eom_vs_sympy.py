@@ -148,6 +148,16 @@ def test_mass_matrix_equals_the_unit_acceleration_method(case):
         assert_allclose(D.mass_matrix(P, q), want, rtol=0, atol=1e-12 * np.abs(want).max())
 
 
+def test_bias_forces_equal_the_inverse_dynamics_at_zero_acceleration(case):
+    """Kane's-form h the solver uses against rnea with zero accelerations and gravity."""
+    _, P, _, rng = case
+    jf, jt = np.empty((3, 2)), np.empty(3)
+    for _ in range(20):
+        q, qd = random_state(rng)
+        want = D.rnea(P, q, qd, np.zeros(6), P[L.GRAVITY], jf, jt)
+        assert_allclose(D.bias_forces(P, q, qd), want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
 def test_cholesky_solve_matches_numpy():
     rng = np.random.default_rng(5)
     for n in range(1, 7):

@@ -384,7 +384,7 @@ _RBHAT = np.array([0.37810903145819369, -0.096042292212423178, 0.5,
                    0.21793326075422950])
 _R_STAGES = 4
 # a Jacobian older than this many accepted steps is recomputed
-JACOBIAN_AGE = 20
+JACOBIAN_AGE = 5
 
 
 @njit(cache=True)
