@@ -61,3 +61,34 @@ def test_energy_book_balances():
     balance = ts.energy_balance_J
     assert ts.energy_dissipated_J.iloc[-1] > 10.0
     assert (balance.max() - balance.min()) / abs(balance.iloc[0]) < 1e-5
+
+
+def test_reduced_stage_solve_equals_the_full_linear_system():
+    """_factor/_solve_stage eliminate k_q through q' = qdot; the result must be the
+    solution of the whole (I - h gamma J) k = b with the same J (numpy, dense)."""
+    from heelstrike.core import dynamics as D, layout as L
+    from heelstrike.model import initial_state, pack_parameters
+
+    sc = heelstrike.builtin_scenario("walking-heel-strike")
+    P, x = pack_parameters(sc), initial_state(sc)
+    active = np.array([True, False])
+    n = x.shape[0]
+    cols = I._jacobian_columns(P)
+    assert list(cols[:12]) == list(range(12))
+    f0, work, f1 = np.empty(n), np.empty(n), np.empty(n)
+    D.rhs(P, x, active, f0)
+    J = np.zeros((n, len(cols)))
+    I._jacobian(P, x, active, f0, cols, J, work, f1)
+    full = np.zeros((n, n))
+    full[:, cols] = J
+    others = np.array([L.DISSIPATED, L.ACTUATOR])
+    rng = np.random.default_rng(3)
+    for h in (1e-5, 1e-3, 2e-2):
+        W = np.empty((len(cols), len(cols)))
+        piv = np.empty(n, dtype=np.int64)
+        assert I._factor(J, h, cols, W, piv)
+        b = rng.normal(size=n)
+        k = b.copy()
+        I._solve_stage(W, piv, J, h, cols, others, k, work)
+        want = np.linalg.solve(np.eye(n) - h * I._RGAMMA * full, b)
+        np.testing.assert_allclose(k, want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
