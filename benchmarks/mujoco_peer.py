@@ -1,6 +1,91 @@
 """Benchmark: the walking sweep through heelstrike and through MuJoCo, side by side.
 
-(draft)
+    .venv/bin/python benchmarks/mujoco_peer.py [--n 10000] [--workers 2] [--dt auto]
+
+The sweep (issue 4): the walking heel strike, 0.15 s simulated per condition, contact
+stiffness drawn log-uniform from 1e4 to 5e6 N/m (seed 2026), on
+`benchmarks/walking-linear.toml`: walking-on-covering.toml with the MODEL.md linear
+spring-damper at heel and toe instead of the covering's layered chain, whose massless
+elements in series (each with a state but no mass) MuJoCo cannot represent. Both
+engines run the same conditions in the same run, on `--workers` cores each, and the
+script prints their wall times, conditions per second and ratio at equal accuracy:
+every checked condition's impact peak (heelstrike.metrics' definition, in BW) within
+0.5 % of heelstrike's adaptive single-run reference at tight tolerance (`simulate()`,
+rtol 1e-9). The checked conditions are 38 random ones and the softest and stiffest.
+
+heelstrike: `heelstrike.sweep` with the sweep settings of sweep_walking.py (the
+linearly implicit method, rtol 1e-3, steps of at most 2 ms), which meet the 0.5 %.
+Its wall time includes what a sweep does besides integrating: validating every
+condition, the knee loads and energy check of each summary, the Parquet table.
+
+MuJoCo (PyPI `mujoco`, an optional benchmark dependency): the same model, built as
+MJCF from heelstrike's own parameter vector (`pack_parameters`): a planar chain with
+the foot's centre of mass on two slides (x, and world y = MuJoCo z) and a hinge, and
+hinges at ankle, knee and hip about (0, -1, 0), so that positive angles are
+counter-clockwise as in MODEL.md; masses, centres of mass and the planar inertias as
+heelstrike's; no geoms, no MuJoCo contact, no joint damping or armature. Everything
+but gravity is applied as external generalized forces by a passive-force callback
+(mjcb_passive), a C function compiled by numba that reads the state from the mjData
+and the condition's parameters from its userdata: the MODEL.md contact (Fn =
+max(0, k depth + c depth rate) at heel and toe, Ft = -mu Fn tanh(xdot_p / vs)), the
+relative-pd joint torques and the trailing-leg support on the trunk at the hip.
+Because MuJoCo calls it inside mj_forward, every integrator stage sees forces of its
+own state (RK4 is then 4th order in the forces, not a zero-order hold of
+qfrc_applied). The script checks the mapping before timing anything: MuJoCo's qacc
+against heelstrike's accelerations at random states (agree to ~1e-12), and the
+trajectories of the softest and stiffest checked conditions at a 1 us RK4 step against
+`simulate()` at rtol 1e-10 (vertical GRF within ~5e-5 BW of a 11 BW peak, foot and
+trunk angles within ~2e-7 rad; the differences halve with MuJoCo's step, so they are
+its step error, not a difference of the models).
+
+MuJoCo's batch path. `mujoco.rollout` applies only open-loop inputs, so the
+state-dependent forces have to come from a callback. The bindings accept a ctypes
+function pointer (numba's `cfunc(...).ctypes`) for mjcb_passive, and MuJoCo's own
+threads (rollout's, and those of `mujoco.batch.Batch`, new in MuJoCo 4, which refuses
+Python callbacks) then call it as any mj_step does; the callback finds qpos, qvel,
+qfrc_passive, userdata and time inside mjData by byte offsets found by scanning the
+struct (MjData._address) for the numpy arrays' addresses. Three ways to step many
+conditions on 2 threads with it (`--path`; they give the same numbers to the last
+bit): `loop`, a numba-compiled loop over conditions (prange over the threads, one
+mjData each) that calls mj_step through ctypes and samples the GRF as it goes;
+`rollout`, `mujoco.rollout.rollout` with the per-condition parameters as per-step
+userdata "controls", recording the full state at every step; `batch`,
+`mujoco.batch.Batch.step` between samples. All three spend their time in mj_step;
+measured on 300 conditions (Euler, 2.5e-5 s, best of 3 interleaved): loop 91, batch
+88, rollout 77 conditions/s. `loop` is the default.
+
+MuJoCo's integrator and step. MuJoCo's step is fixed, so its accuracy at the impact
+peak is set by the step: for each of Euler, implicitfast and RK4 the script takes the
+largest step of the ladder 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 1e-4/3, 2.5e-5, 2e-5, 1e-5 s
+(the issue's, and the two steps between 5e-5 and 2e-5 that divide the 0.1 ms sample
+interval) at which every checked condition is within 0.5 %, and runs the sweep with
+the one of the three that is fastest on the checked conditions. In the 10,000-condition
+run (every run prints its ladder), the largest impact-peak errors were:
+  Euler         1e-4: 1.8e-2, 5e-5: 1.1e-2, 3.3e-5: 7.1e-3, 2.5e-5: 3.1e-3 (passes)
+  implicitfast  the same numbers: the callback's forces are explicit in it, and with
+                no joint damping or actuators it is the semi-implicit Euler step
+  RK4           1e-4: 1.1e-2, 5e-5: 6.0e-3, 3.3e-5: 2.5e-3 (passes), 4 evaluations a step
+RK4 is first order here (its error halves with the step): the contact force switches
+on and off inside steps (touchdown, the clipped damper, the toe), and the regularised
+friction is stiff while a point sticks (MODEL.md notes); so it passes at a step only
+1.33x larger than Euler's at 4x the cost per step, and Euler (or implicitfast, within
+noise of each other) runs the sweep, at 6,000 steps a condition. The samples are
+the state every sample_dt = 0.1 ms, as heelstrike's, and the impact peak is
+heelstrike.metrics.impact_metrics on them (first contact located between samples from
+the lowest point's height; the impact peak does not depend on it).
+
+Measured on this 2-core machine, shared with other work (timings vary by tens of per
+cent between runs), 10,000 conditions, MuJoCo 4.0.1:
+  heelstrike  27.5 s = 364 conditions/s; largest checked impact-peak error 6.1e-4
+  MuJoCo      127.4 s = 78 conditions/s (Euler, 2.5e-5 s; 1.7 s of it the metrics);
+              largest checked impact-peak error 3.1e-3
+  ratio       heelstrike 4.6x MuJoCo's conditions per second at equal accuracy
+              (5.5 against 25.5 ms per condition and core)
+Over all 10,000 conditions the two engines' impact peaks differ by at most 3.8e-3,
+and 15 disagree on having one: the presence of a distinct impact peak flips back and
+forth with k between about 1.257e4 and 1.28e4 N/m (30 of the conditions), where its
+prominence is at the definition's 1 % BW threshold, at slightly different k in each
+engine and in the reference itself.
 """
 
 import argparse
@@ -8,8 +93,8 @@ import ctypes
 import math
 import os
 import tempfile
-import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
@@ -18,36 +103,53 @@ from numba import carray, cfunc, njit, prange, types
 from numba.extending import intrinsic
 
 import heelstrike
-from heelstrike.core import layout as L
+from heelstrike.core import dynamics, layout as L
 from heelstrike.metrics import impact_metrics
-from heelstrike.model import pack_parameters
+from heelstrike.model import initial_state, pack_parameters
+from heelstrike.sweep import condition_dict, sweep, sweep_from_dict
 
 HERE = Path(__file__).resolve().parent
-BASE = "walking-linear.toml"
-STIFFNESS_KEY = "surface.stiffness"
+# s, the MuJoCo steps tried, largest first: the issue's ladder, with the two steps between
+# 5e-5 and 2e-5 that keep sample_dt = 0.1 ms a whole number of steps
+LADDER = (1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 1e-4 / 3, 2.5e-5, 2e-5, 1e-5)
+TOLERANCE = 5e-3                 # impact peak, relative to the reference (issue 4)
+REFERENCE_RTOL = 1e-9            # heelstrike's adaptive reference (atol 1e-2 rtol)
+CHECK_DT = 1e-6                  # s, the MuJoCo step of the trajectory check (RK4)
+
+
+def SPEC(args):
+    """The sweep: contact stiffness log-uniform, heelstrike's sweep solver settings."""
+    return {
+        "base": "walking-linear.toml",
+        "grid": {"solver.method": [args.method], "solver.rtol": [args.rtol],
+                 "solver.atol": [args.rtol * 1e-2], "solver.max_step": [args.max_step]},
+        "random": {"n": args.n, "seed": 2026,
+                   "surface.stiffness": {"dist": "log-uniform", "low": "1e4 N/m",
+                                         "high": "5e6 N/m"}}}
+
 
 # --- the MuJoCo model ----------------------------------------------------------------
 
-# per-condition parameters, in mjData.userdata (copied from heelstrike's parameter
-# vector P, so both engines read the same numbers)
+# per-condition parameters in mjData.userdata, copied from heelstrike's parameter
+# vector P (heelstrike.model.pack_parameters), so both engines read the same numbers
 U_STIFFNESS = 0
 U_DAMPING = 1
 U_FRICTION = 2          # 0 none, 1 coulomb
 U_MU = 3
 U_SLIP = 4
-U_KP = 5                # 3 values
+U_KP = 5                # 3 values, ankle, knee, hip
 U_KD = 8                # 3 values
-U_GOAL = 11             # 3 values: relative joint angles (the relative-pd goal)
-U_SUPPORT = 14          # F0, N
-U_SUPPORT_T = 15        # T, s
+U_GOAL = 11             # 3 values: the relative-pd goal (joint angles)
+U_SUPPORT = 14          # trailing-leg force at t = 0, N
+U_SUPPORT_T = 15        # its duration T, s (0: none)
 U_POINTS = 16           # heel u, v, toe u, v, ankle u, v (foot frame, m)
 U_LENGTH = 22           # shank and thigh lengths, m
 N_USER = 24
 
 
 def check_supported(scenario):
-    """The peer states the MODEL.md linear law, coulomb/no friction, the relative-pd
-    controller (or none) and the trailing-leg support; anything else is refused."""
+    """The peer states the MODEL.md linear law with or without Coulomb friction, the
+    relative-pd controller (or none) and the trailing-leg support."""
     problems = []
     if scenario.surface.contact != "linear":
         problems.append(f"contact = {scenario.surface.contact!r} (the peer has 'linear')")
@@ -56,58 +158,61 @@ def check_supported(scenario):
     if scenario.control.gravity_compensation:
         problems.append("control.gravity_compensation")
     if scenario.segments != "all" or scenario.foot_fixed:
-        problems.append("segments/foot_fixed")
+        problems.append("segments = 'foot' or foot_fixed")
     if problems:
         raise ValueError("the MuJoCo peer does not model: " + ", ".join(problems))
 
 
-def mjcf(P, dt, integrator="RK4"):
-    """MJCF of the four-segment body whose parameters heelstrike's kernels read (P).
+def _num(value):
+    return repr(float(value))
 
-    World y (up) is MuJoCo's z; heelstrike's z (the subject's right) is MuJoCo's -y, so
-    every hinge turns about (0, -1, 0) and a positive angle is counter-clockwise in
-    the x-z view, as heelstrike's angles. The foot body's origin is its centre of mass,
-    so its two slides are x and y of MODEL.md and its hinge is phi; the ankle, knee
-    and hip hinges are the relative angles theta1 - phi, theta2 - theta1, theta3 -
-    theta2 (each link's x axis runs from its distal joint to its proximal end). No
-    geoms (no mass from geometry, no MuJoCo contacts): every force but gravity is the
-    passive callback's.
+
+def mjcf(P, dt, integrator):
+    """MJCF of the body whose parameters heelstrike's kernels read (P).
+
+    World y (up) is MuJoCo's z, and heelstrike's z (the subject's right) is MuJoCo's
+    -y, so every hinge turns about (0, -1, 0): a positive angle is counter-clockwise in
+    the x-z view, as heelstrike's. The foot body's origin is its centre of mass, so its
+    slides are MODEL.md's x and y and its hinge is phi; the ankle, knee and hip hinges
+    are the joint angles theta1 - phi, theta2 - theta1, theta3 - theta2 (each link's x
+    axis runs from its distal joint to its proximal end). No geoms: no mass from
+    geometry, no MuJoCo contact; sites only mark points for the checks. Disabled
+    stages (contact, constraint, sensor, actuation) have nothing to do in this model;
+    autoreset is off so that a diverging run shows as NaN instead of restarting.
     """
     def inertial(mass, com, inertia):
-        # the planar inertia about y; the out-of-plane axes take the same value (any
-        # positive value that passes MuJoCo's triangle inequality does not act in the plane)
-        return (f'<inertial pos="{float(com)!r} 0 0" mass="{float(mass)!r}" '
-                f'diaginertia="{float(inertia)!r} {float(inertia)!r} {float(inertia)!r}"/>')
+        # the planar inertia is the one about y; the out-of-plane axes take the same
+        # value (any positive value that satisfies the triangle inequality, so MuJoCo
+        # neither rejects nor rebalances it; they do not act in the plane)
+        return (f'<inertial pos="{_num(com)} 0 0" mass="{_num(mass)}" '
+                f'diaginertia="{_num(inertia)} {_num(inertia)} {_num(inertia)}"/>')
 
     def site(name, u, v):
-        return f'<site name="{name}" pos="{float(u)!r} 0 {float(v)!r}"/>'
+        return f'<site name="{name}" pos="{_num(u)} 0 {_num(v)}"/>'
 
-    links = []
-    for i, name in enumerate(("shank", "thigh", "trunk")):
-        b = L.LINK0 + L.LINK_STRIDE * i
-        links.append((name, P[b + L.L_MASS], P[b + L.L_LENGTH], P[b + L.L_INERTIA],
-                      P[b + L.L_COM]))
-    joints = ("ankle", "knee", "hip")
-    ua, va = P[L.ANKLE_U], P[L.ANKLE_V]
-    body = (f'<body name="foot" pos="0 0 0">'
-            f'<joint name="x" type="slide" axis="1 0 0"/>'
-            f'<joint name="y" type="slide" axis="0 0 1"/>'
-            f'<joint name="phi" type="hinge" axis="0 -1 0"/>'
+    body = ('<body name="foot" pos="0 0 0">'
+            '<joint name="x" type="slide" axis="1 0 0"/>'
+            '<joint name="y" type="slide" axis="0 0 1"/>'
+            '<joint name="phi" type="hinge" axis="0 -1 0"/>'
             + inertial(P[L.FOOT_MASS], 0.0, P[L.FOOT_INERTIA])
             + site("heel", P[L.HEEL_U], P[L.HEEL_V]) + site("toe", P[L.TOE_U], P[L.TOE_V]))
     tail = "</body>"
-    pos = f"{float(ua)!r} 0 {float(va)!r}"
-    for (name, mass, length, inertia, frac), joint in zip(links, joints):
+    pos = f"{_num(P[L.ANKLE_U])} 0 {_num(P[L.ANKLE_V])}"
+    for i, (name, joint) in enumerate(zip(("shank", "thigh", "trunk"), ("ankle", "knee", "hip"))):
+        b = L.LINK0 + L.LINK_STRIDE * i
+        length = P[b + L.L_LENGTH]
         body += (f'<body name="{name}" pos="{pos}">'
                  f'<joint name="{joint}" type="hinge" axis="0 -1 0"/>'
-                 + inertial(mass, frac * length, inertia)
+                 + inertial(P[b + L.L_MASS], P[b + L.L_COM] * length, P[b + L.L_INERTIA])
                  + site(f"{name}_top", length, 0.0))
         tail += "</body>"
-        pos = f"{float(length)!r} 0 0"
-    return (f'<mujoco model="heelstrike-peer">'
-            f'<compiler angle="radian" inertiafromgeom="false"/>'
-            f'<option timestep="{float(dt)!r}" gravity="0 0 {-float(P[L.GRAVITY])!r}" '
-            f'integrator="{integrator}"><flag contact="disable" constraint="disable" sensor="disable" actuation="disable"/></option>'
+        pos = f"{_num(length)} 0 0"
+    return ('<mujoco model="heelstrike-peer">'
+            '<compiler angle="radian" inertiafromgeom="false"/>'
+            f'<option timestep="{_num(dt)}" gravity="0 0 {_num(-P[L.GRAVITY])}" '
+            f'integrator="{integrator}">'
+            '<flag contact="disable" constraint="disable" sensor="disable" '
+            'actuation="disable" autoreset="disable"/></option>'
             f'<size nuserdata="{N_USER}"/>'
             f'<worldbody>{body}{tail}</worldbody></mujoco>')
 
@@ -120,10 +225,10 @@ def user_params(P):
     u[U_FRICTION] = P[L.FRICTION]
     u[U_MU] = P[L.MU]
     u[U_SLIP] = P[L.SLIP_VELOCITY]
-    gains = P[L.CONTROL] == L.CONTROL_RELATIVE_PD
-    u[U_KP:U_KP + 3] = P[L.KP:L.KP + 3] * gains
-    u[U_KD:U_KD + 3] = P[L.KD:L.KD + 3] * gains
-    u[U_GOAL:U_GOAL + 3] = P[L.GOAL:L.GOAL + 3]
+    pd = float(P[L.CONTROL] == L.CONTROL_RELATIVE_PD)
+    u[U_KP:U_KP + 3] = P[L.KP:L.KP + 3] * pd
+    u[U_KD:U_KD + 3] = P[L.KD:L.KD + 3] * pd
+    u[U_GOAL:U_GOAL + 3] = P[L.GOAL:L.GOAL + 3]   # relative angles for relative-pd
     u[U_SUPPORT] = P[L.SUPPORT_FORCE]
     u[U_SUPPORT_T] = P[L.SUPPORT_DURATION]
     u[U_POINTS:U_POINTS + 6] = P[L.HEEL_U:L.HEEL_U + 6]
@@ -133,30 +238,31 @@ def user_params(P):
 
 
 def to_mujoco(q, qdot):
-    """heelstrike (x, y, phi, theta1..3) and rates -> MuJoCo qpos, qvel (relative hinges)."""
+    """heelstrike's (x, y, phi, theta1..3) and rates -> MuJoCo's qpos, qvel."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    qpos = np.concatenate([q[:3], np.diff(q[2:])])
-    qvel = np.concatenate([qdot[:3], np.diff(qdot[2:])])
-    return qpos, qvel
+    return (np.concatenate([q[:3], np.diff(q[2:])]),
+            np.concatenate([qdot[:3], np.diff(qdot[2:])]))
 
 
 def from_mujoco(qpos, qvel):
-    """MuJoCo qpos, qvel (..., 6) -> heelstrike q, qdot (absolute angles)."""
-    q = np.concatenate([qpos[..., :2], np.cumsum(qpos[..., 2:], axis=-1)], axis=-1)
-    qdot = np.concatenate([qvel[..., :2], np.cumsum(qvel[..., 2:], axis=-1)], axis=-1)
-    return q, qdot
+    """MuJoCo's qpos, qvel (..., 6) -> heelstrike's q, qdot (absolute angles)."""
+    return (np.concatenate([qpos[..., :2], np.cumsum(qpos[..., 2:], axis=-1)], axis=-1),
+            np.concatenate([qvel[..., :2], np.cumsum(qvel[..., 2:], axis=-1)], axis=-1))
 
 
-@njit(cache=True)
-def apply_forces(qpos, qvel, t, u, qfrc):
-    """Add the MODEL.md contact, relative-pd and trailing-leg forces at MuJoCo state
-    (qpos, qvel, t) to qfrc, as generalized forces on MuJoCo's coordinates; return the
-    vertical GRF. In heelstrike's coordinates q = T s (s MuJoCo's), so Q_mujoco =
-    T^T Q: the foot's rows as they are, and row j >= 2 the sum of heelstrike's rows j..5."""
-    phi = qpos[2]
-    c = math.cos(phi)
-    s = math.sin(phi)
+@njit
+def contact_forces(qpos, qvel, u, qfrc):
+    """Add the MODEL.md contact forces of heel and toe at MuJoCo state (qpos, qvel) to
+    qfrc (generalized forces on MuJoCo's coordinates); return the vertical GRF.
+
+    Fn = max(0, k depth + c depth_rate) while the point is below y = 0, and with
+    Coulomb friction Ft = -mu Fn tanh(xdot_p / vs). The foot's coordinates are
+    MODEL.md's (x, y, phi), so a point force enters as heelstrike's J_p^T (Ft, Fn):
+    (Ft, Fn, r x F) on the foot's three coordinates, nothing on the hinges.
+    """
+    c = math.cos(qpos[2])
+    s = math.sin(qpos[2])
     w = qvel[2]
     grf = 0.0
     for p in range(2):
@@ -175,34 +281,59 @@ def apply_forces(qpos, qvel, t, u, qfrc):
                 qfrc[1] += fn
                 qfrc[2] += dx * fn - dy * ft
                 grf += fn
-    # relative-pd: the hinge angles are the joint angles; a joint torque acts on its
-    # hinge alone (heelstrike's Q_tau = (0, 0, -ta, ta - tk, tk - th, th) summed as above)
+    return grf
+
+
+@njit
+def apply_forces(qpos, qvel, t, u, qfrc):
+    """Add every force but gravity at MuJoCo state (qpos, qvel, t) to qfrc: contact,
+    the relative-pd joint torques and the trailing-leg support.
+
+    heelstrike's coordinates are q = T s, s MuJoCo's (phi = s2, theta1 = s2 + s3, ...),
+    so heelstrike's generalized force Q is T^T Q here: the rows of x and y as they are,
+    and row j >= 2 the sum of heelstrike's rows j..5.
+    """
+    contact_forces(qpos, qvel, u, qfrc)
+    # relative-pd on the joint angles, which are the hinge angles: heelstrike's
+    # Q_tau = (0, 0, -ta, ta - tk, tk - th, th) is (0, 0, 0, ta, tk, th) here
     for j in range(3):
         qfrc[3 + j] += (-u[U_KP + j] * (qpos[3 + j] - u[U_GOAL + j])
                         - u[U_KD + j] * qvel[3 + j])
+    # the trailing leg: F0 (1 + cos(pi t / T)) / 2 upward on the trunk at the hip for
+    # t < T; heelstrike's J_hip^T F = F (0, 1, ankle_x, L1 cos th1, L2 cos th2, 0)
     T = u[U_SUPPORT_T]
     if T > 0.0 and t < T:
         F = u[U_SUPPORT] * 0.5 * (1.0 + math.cos(math.pi * max(t, 0.0) / T))
+        phi = qpos[2]
         th1 = phi + qpos[3]
         th2 = th1 + qpos[4]
-        ankle_x = c * u[U_POINTS + 4] - s * u[U_POINTS + 5]
+        ankle_x = math.cos(phi) * u[U_POINTS + 4] - math.sin(phi) * u[U_POINTS + 5]
         j4 = u[U_LENGTH + 1] * math.cos(th2)
         j3 = u[U_LENGTH] * math.cos(th1) + j4
         qfrc[1] += F
         qfrc[2] += F * (ankle_x + j3)
         qfrc[3] += F * j3
         qfrc[4] += F * j4
-    return grf
 
 
-@njit(cache=True)
-def vertical_grf(qpos, qvel, u):
-    """Vertical GRF of the contact law alone at one MuJoCo state (no forces applied)."""
+@njit
+def lowest_point(qpos, u):
+    """Height of the lower of heel and toe, m."""
+    c = math.cos(qpos[2])
+    s = math.sin(qpos[2])
+    low = np.inf
+    for p in range(2):
+        low = min(low, qpos[1] + s * u[U_POINTS + 2 * p] + c * u[U_POINTS + 2 * p + 1])
+    return low
+
+
+@njit
+def observe_rows(qpos, qvel, u, grf, low):
+    """Vertical GRF and lowest-point height of each row of states (qpos, qvel)."""
     scratch = np.zeros(6)
-    u_contact = u.copy()
-    u_contact[U_KP:U_GOAL + 3] = 0.0
-    u_contact[U_SUPPORT_T] = 0.0
-    return apply_forces(qpos, qvel, 0.0, u_contact, scratch)
+    for k in range(qpos.shape[0]):
+        grf[k] = contact_forces(qpos[k], qvel[k], u, scratch)
+        low[k] = lowest_point(qpos[k], u)
 
 
 # --- the passive-force callback --------------------------------------------------------
@@ -219,6 +350,7 @@ def _f64_ptr(typingctx, address):
 
 @intrinsic
 def _i64_ptr(typingctx, address):
+    """An int64 address as an int64 pointer."""
     sig = types.CPointer(types.int64)(types.int64)
 
     def codegen(context, builder, signature, args):
@@ -230,8 +362,8 @@ def data_offsets(model):
     """Byte offsets in mjData of `time` and of the qpos, qvel, qfrc_passive and userdata
     pointers, found by scanning a fresh mjData for their values: the bindings give the
     struct's address (MjData._address) and each field as a numpy view of MuJoCo's
-    buffer. The scan reads page by page and stops once every field is found, so it
-    never reads a page the struct does not reach."""
+    buffer. The scan reads page by page and stops a little after the last field is
+    found, so it stays inside the struct."""
     data = mujoco.MjData(model)
     data.time = 8765.4321            # a value no other field holds
     targets = {"time": int(np.float64(data.time).view(np.int64))}
@@ -258,13 +390,13 @@ def data_offsets(model):
 
 
 def passive_callback(offsets):
-    """A C function for mjcb_passive (compiled by numba, called by MuJoCo without the
-    GIL from any thread): adds apply_forces() at the current stage's state to
-    qfrc_passive, with the parameters of the mjData's userdata."""
+    """A C function for mjcb_passive, compiled by numba: adds apply_forces() at the
+    current integrator stage's state and time to qfrc_passive, with the parameters in
+    the mjData's userdata. MuJoCo calls it from any thread without the GIL."""
     o_time, o_qpos, o_qvel = offsets["time"], offsets["qpos"], offsets["qvel"]
     o_qfrc, o_user = offsets["qfrc_passive"], offsets["userdata"]
 
-    # (const mjModel*, mjData*): pointers are 64-bit integers in the x86-64/aarch64 ABIs
+    # (const mjModel*, mjData*): pointers pass as 64-bit integers (x86-64, aarch64)
     @cfunc(types.void(types.int64, types.int64), nopython=True)
     def callback(model, data):
         qpos = carray(_f64_ptr(carray(_i64_ptr(data + o_qpos), 1)[0]), 6)
@@ -276,114 +408,455 @@ def passive_callback(offsets):
     return callback
 
 
-# --- MuJoCo's batch: a compiled loop over conditions calling mj_step -------------------
-
 def _mujoco_library():
-    """libmujoco as loaded by the bindings (the same process-wide instance: its
-    mjcb_passive is the one mujoco.set_mjcb_passive sets)."""
+    """mj_step and mj_resetData of libmujoco as the bindings loaded it (one instance
+    per process: its mjcb_passive is the one mujoco.set_mjcb_passive sets)."""
     folder = Path(mujoco.__file__).parent
-    names = sorted(folder.glob("libmujoco.so*")) + sorted(folder.glob("libmujoco*.dylib"))
-    lib = ctypes.CDLL(str(names[0]))
-    functions = {}
+    lib = ctypes.CDLL(str(sorted(folder.glob("libmujoco.so*"))[0]))
+    out = []
     for name in ("mj_step", "mj_resetData"):
         f = getattr(lib, name)
-        # (const mjModel*, mjData*), passed as 64-bit integers (numba calls ctypes
-        # functions of integer arguments in nopython mode)
+        # (const mjModel*, mjData*) as 64-bit integers: numba calls ctypes functions
+        # of integer arguments in nopython mode
         f.argtypes = [ctypes.c_int64, ctypes.c_int64]
         f.restype = None
-        functions[name] = f
-    return functions
+        out.append(f)
+    return out
 
 
-def make_batch_runner(offsets):
-    """A numba-compiled batch: each of nthread threads takes its own mjData and steps
-    every nthread-th condition from reset to the end, sampling the vertical GRF from the
-    state every `stride` steps and locating first contact within its step."""
-    lib = _mujoco_library()
-    mj_step, mj_reset = lib["mj_step"], lib["mj_resetData"]
+def make_loop(offsets):
+    """The `loop` path: a numba-compiled batch in which each of nthread threads takes
+    its own mjData and runs every nthread-th condition from reset to the end, sampling
+    the vertical GRF and the lowest point every `stride` steps."""
+    mj_step, mj_reset = _mujoco_library()
     o_time, o_qpos, o_qvel, o_user = (offsets[k] for k in ("time", "qpos", "qvel", "userdata"))
 
     @njit(parallel=True)
-    def run(model, datas, user, qpos0, qvel0, dt, nsteps, stride, grf, t_contact, states):
+    def run(model, datas, user, qpos0, qvel0, stride, grf, low, states):
         nthread = datas.shape[0]
-        n = user.shape[0]
         for w in prange(nthread):
             d = datas[w]
             qpos = carray(_f64_ptr(carray(_i64_ptr(d + o_qpos), 1)[0]), 6)
             qvel = carray(_f64_ptr(carray(_i64_ptr(d + o_qvel), 1)[0]), 6)
             u = carray(_f64_ptr(carray(_i64_ptr(d + o_user), 1)[0]), N_USER)
             clock = carray(_f64_ptr(d + o_time), 1)
-            for i in range(w, n, nthread):
+            scratch = np.zeros(6)          # generalized forces of the GRF samples, unused
+            for i in range(w, user.shape[0], nthread):
                 mj_reset(model, d)
                 qpos[:] = qpos0[i]
                 qvel[:] = qvel0[i]
                 u[:] = user[i]
                 clock[0] = 0.0
-                grf[i, 0] = vertical_grf(qpos, qvel, u)
-                if states.shape[0]:
-                    states[i, 0, :6] = qpos
-                    states[i, 0, 6:] = qvel
-                low = lowest_point(qpos, u)
-                t_contact[i] = 0.0 if grf[i, 0] > 0.0 else np.nan
-                for step in range(1, nsteps + 1):
-                    mj_step(model, d)
-                    if np.isnan(t_contact[i]):
-                        now = lowest_point(qpos, u)
-                        if now < 0.0:
-                            # linear in the step: where the lowest point crossed y = 0
-                            t_contact[i] = dt * (step - 1 + low / (low - now))
-                        low = now
-                    if step % stride == 0:
-                        grf[i, step // stride] = vertical_grf(qpos, qvel, u)
-                        if states.shape[0]:
-                            states[i, step // stride, :6] = qpos
-                            states[i, step // stride, 6:] = qvel
+                for k in range(grf.shape[1]):
+                    if k > 0:
+                        for _ in range(stride):
+                            mj_step(model, d)
+                    grf[i, k] = contact_forces(qpos, qvel, u, scratch)
+                    low[i, k] = lowest_point(qpos, u)
+                    if states.shape[0]:
+                        states[i, k, :6] = qpos
+                        states[i, k, 6:] = qvel
+                    if not np.isfinite(grf[i, k] + low[i, k]):
+                        grf[i, k:] = np.nan          # diverged: stop this condition
+                        break
     return run
 
 
-@njit(cache=True)
-def lowest_point(qpos, u):
-    """Height of the lower of heel and toe."""
-    c = math.cos(qpos[2])
-    s = math.sin(qpos[2])
-    low = np.inf
-    for p in range(2):
-        low = min(low, qpos[1] + s * u[U_POINTS + 2 * p] + c * u[U_POINTS + 2 * p + 1])
-    return low
-
-
 class MujocoPeer:
-    """The MuJoCo model of a base scenario and a batch runner over conditions."""
+    """The MuJoCo model of a base scenario, its callback, and the batch paths."""
 
-    def __init__(self, scenario, dt, integrator="RK4", nthread=2):
+    def __init__(self, scenario, integrator="Euler", nthread=2):
         check_supported(scenario)
         self.P = pack_parameters(scenario)
-        self.dt = dt
-        self.model = mujoco.MjModel.from_xml_string(mjcf(self.P, dt, integrator))
+        self.model = mujoco.MjModel.from_xml_string(mjcf(self.P, LADDER[0], integrator))
+        # MuJoCo kept the masses, centres of mass and planar inertias as given
+        links = [L.LINK0 + L.LINK_STRIDE * i for i in range(3)]
+        want = np.array([[self.P[L.FOOT_MASS], 0.0, self.P[L.FOOT_INERTIA]]]
+                        + [[self.P[b + L.L_MASS], self.P[b + L.L_COM] * self.P[b + L.L_LENGTH],
+                            self.P[b + L.L_INERTIA]] for b in links])
+        got = np.column_stack([self.model.body_mass[1:], self.model.body_ipos[1:, 0],
+                               self.model.body_inertia[1:, 1]])
+        assert np.allclose(got, want, rtol=1e-15, atol=0.0), (got, want)
+        self.integrator = self.model.opt.integrator
         self.offsets = data_offsets(self.model)
         self.callback = passive_callback(self.offsets)
         mujoco.set_mjcb_passive(self.callback.ctypes)
         self.datas = [mujoco.MjData(self.model) for _ in range(nthread)]
         self.addresses = np.array([d._address for d in self.datas], dtype=np.int64)
-        self.runner = make_batch_runner(self.offsets)
+        self.loop = make_loop(self.offsets)
 
-    def run(self, scenarios, duration, sample_dt, record=False):
-        """Vertical GRF samples (n, m), their times (m,), first contact times (n,) and,
-        with `record`, the MuJoCo states (qpos, qvel) at the samples (n, m, 12)."""
-        n = len(scenarios)
-        user = np.empty((n, N_USER))
-        qpos0 = np.empty((n, 6))
-        qvel0 = np.empty((n, 6))
-        for i, sc in enumerate(scenarios):
+    def inputs(self, scenarios):
+        """(user, qpos0, qvel0) rows of validated scenarios."""
+        rows = []
+        for sc in scenarios:
             check_supported(sc)
-            user[i] = user_params(pack_parameters(sc))
-            qpos0[i], qvel0[i] = to_mujoco(sc.q0, sc.qdot0)
-        nsteps = int(round(duration / self.dt))
-        stride = max(1, int(round(sample_dt / self.dt)))
-        times = np.arange(nsteps // stride + 1) * stride * self.dt
-        grf = np.zeros((n, len(times)))
-        t_contact = np.empty(n)
-        states = np.zeros((n if record else 0, len(times), 12))
-        self.runner(self.model._address, self.addresses, user, qpos0, qvel0, self.dt,
-                    nsteps, stride, grf, t_contact, states)
-        return (times, grf, t_contact) + ((states,) if record else ())
+            rows.append((user_params(pack_parameters(sc)), *to_mujoco(sc.q0, sc.qdot0)))
+        return tuple(np.array(a) for a in zip(*rows))
+
+    def run(self, user, qpos0, qvel0, dt, duration, sample_dt, path="loop", record=False,
+            integrator=None):
+        """Run each condition (rows of user, qpos0, qvel0) with MuJoCo step dt.
+
+        Returns the sample times (m,), the vertical GRF (n, m), the lowest point's
+        height (n, m) and, with `record`, the states (n, m, 12: qpos, qvel)."""
+        self.model.opt.timestep = dt
+        self.model.opt.integrator = self.integrator if integrator is None else integrator
+        stride = max(1, int(round(sample_dt / dt)))
+        if dt < sample_dt and abs(stride * dt - sample_dt) > 1e-9 * sample_dt:
+            raise ValueError(f"sample_dt {sample_dt:g} s is not a multiple of dt {dt:g} s")
+        n_samples = int(round(duration / (stride * dt))) + 1
+        times = np.arange(n_samples) * stride * dt
+        n = user.shape[0]
+        grf = np.zeros((n, n_samples))
+        low = np.zeros((n, n_samples))
+        states = np.zeros((n if record else 0, n_samples, 12))
+        if path == "loop":
+            self.loop(self.model._address, self.addresses, user, qpos0, qvel0, stride, grf,
+                      low, states)
+        elif path == "rollout":
+            self._rollout(user, qpos0, qvel0, stride, grf, low, states)
+        elif path == "batch":
+            self._batch(user, qpos0, qvel0, stride, grf, low, states)
+        else:
+            raise ValueError(f"unknown path {path!r}")
+        return (times, grf, low) + ((states,) if record else ())
+
+    def _rollout(self, user, qpos0, qvel0, stride, grf, low, states):
+        """mujoco.rollout: full-physics initial states, the userdata as per-step
+        "control" (rollout tiles it over the steps), the state recorded at every step."""
+        import mujoco.rollout
+
+        full = mujoco.mjtState.mjSTATE_FULLPHYSICS.value
+        nstate = mujoco.mj_stateSize(self.model, full)
+        data = self.datas[0]
+        init = np.empty((user.shape[0], nstate))
+        for i in range(user.shape[0]):
+            mujoco.mj_resetData(self.model, data)
+            data.qpos[:], data.qvel[:] = qpos0[i], qvel0[i]
+            mujoco.mj_getState(self.model, data, init[i], full)
+        nstep = (grf.shape[1] - 1) * stride
+        # rows of (state + tiled userdata) per chunk: about 256 MB at most
+        chunk = max(1, int(256e6 / (8 * nstep * (nstate + N_USER))))
+        qpos_at = slice(1, 7)        # FULLPHYSICS: time, qpos, qvel (act, plugin: empty)
+        qvel_at = slice(7, 13)
+        assert nstate == 13, nstate
+        for a in range(0, user.shape[0], chunk):
+            rows = slice(a, min(a + chunk, user.shape[0]))
+            m = rows.stop - rows.start
+            state, _ = mujoco.rollout.rollout(
+                self.model, self.datas, init[rows], user[rows, None, :],
+                control_spec=mujoco.mjtState.mjSTATE_USERDATA.value, nstep=nstep,
+                persistent_pool=True)
+            for i in range(m):
+                seq = np.concatenate([init[a + i][None], state[i, stride - 1::stride]])
+                qp = np.ascontiguousarray(seq[:, qpos_at])
+                qv = np.ascontiguousarray(seq[:, qvel_at])
+                observe_rows(qp, qv, user[a + i], grf[a + i], low[a + i])
+                if states.shape[0]:
+                    states[a + i, :, :6], states[a + i, :, 6:] = qp, qv
+
+    def _batch(self, user, qpos0, qvel0, stride, grf, low, states):
+        """mujoco.batch.Batch: every simulation's state (with its userdata) in rows,
+        stepped `stride` substeps on the batch's threads between samples."""
+        import mujoco.batch
+
+        batch = mujoco.batch.Batch(self.model, user.shape[0], nthread=len(self.datas))
+        batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+        qp, qv, ud, clock = (batch.bind(k) for k in ("qpos", "qvel", "userdata", "time"))
+        qp[:], qv[:], ud[:], clock[:] = qpos0, qvel0, user, 0.0
+        for k in range(grf.shape[1]):
+            if k > 0:
+                batch.step(nstep=stride)
+            _observe_batch(qp, qv, user, grf[:, k], low[:, k])
+            if states.shape[0]:
+                states[:, k, :6], states[:, k, 6:] = qp, qv
+
+
+@njit
+def _observe_batch(qpos, qvel, user, grf, low):
+    scratch = np.zeros(6)
+    for i in range(qpos.shape[0]):
+        grf[i] = contact_forces(qpos[i], qvel[i], user[i], scratch)
+        low[i] = lowest_point(qpos[i], user[i])
+
+
+def first_contact(times, grf, low):
+    """As heelstrike.simulate.first_contact: the start if loaded, else the touchdown,
+    here where the lowest point crosses y = 0 (linear between samples); None without."""
+    if grf[0] > 0.0:
+        return float(times[0])
+    below = np.nonzero(low < 0.0)[0]
+    if not len(below):
+        return None
+    k = int(below[0])
+    if k == 0:
+        return float(times[0])
+    return float(times[k - 1] + (times[k] - times[k - 1]) * low[k - 1] / (low[k - 1] - low[k]))
+
+
+def impact_peaks(times, grf, low, weight):
+    """heelstrike.metrics' impact peak (BW) of every row of MuJoCo samples; NaN where
+    there is none, and for a diverged run (reported in `failed`)."""
+    peaks = np.full(grf.shape[0], np.nan)
+    failed = ~np.all(np.isfinite(grf), axis=1)
+    zeros = np.zeros(len(times))
+    for i in np.nonzero(~failed)[0]:
+        summary = impact_metrics(times, grf[i], zeros, weight,
+                                 first_contact(times, grf[i], low[i]))
+        peaks[i] = summary["impact_peak_bw"]
+    return peaks, failed
+
+
+def relative_errors(got, want):
+    """Largest |got / want - 1| over conditions where both have a peak, and the count
+    where one has a peak and the other not (a failure of the criterion too)."""
+    got = np.asarray(got, dtype=float)
+    want = np.asarray(want, dtype=float)
+    both = np.isfinite(got) & np.isfinite(want)
+    worst = float(np.max(np.abs(got[both] / want[both] - 1.0), initial=0.0))
+    return worst, int(np.sum(np.isfinite(got) != np.isfinite(want)))
+
+
+# --- the checks --------------------------------------------------------------------------
+
+def check_accelerations(peer, scenario, n=20, seed=1):
+    """MuJoCo's qacc (with the callback) against heelstrike's accelerations at random
+    states around the initial one, some in contact; returns the largest relative
+    difference and the largest site-position difference (m)."""
+    P = peer.P
+    rng = np.random.default_rng(seed)
+    data = mujoco.MjData(peer.model)
+    active = np.empty(L.N_POINTS, dtype=np.bool_)
+    xdot = np.empty(L.N_STATE)
+    worst = worst_point = 0.0
+    in_contact = 0
+    for _ in range(n):
+        x = initial_state(scenario)
+        x[:6] += rng.normal(0.0, [0.01, 0.01, 0.2, 0.2, 0.2, 0.2])
+        x[1] -= 0.01 * rng.random()
+        x[6:12] += rng.normal(0.0, 0.5, 6)
+        x[L.TIME] = rng.uniform(0.0, scenario.solver.duration)
+        dynamics.active_from_state(P, x, active)
+        dynamics.rhs(P, x, active, xdot)
+        in_contact += bool(active.any())
+        data.qpos[:], data.qvel[:] = to_mujoco(x[:6], x[6:12])
+        data.userdata[:] = user_params(P)
+        data.time = x[L.TIME]
+        mujoco.mj_forward(peer.model, data)
+        _, qdd = from_mujoco(np.zeros(6), data.qacc)
+        worst = max(worst, np.max(np.abs(qdd - xdot[6:12])) / np.max(np.abs(xdot[6:12])))
+        points = dynamics.body_points(P, x[:6])     # heel, toe, ankle, knee, hip, top
+        for site, row in (("heel", 0), ("toe", 1), ("shank_top", 3), ("thigh_top", 4),
+                          ("trunk_top", 5)):
+            worst_point = max(worst_point, np.max(np.abs(data.site(site).xpos[[0, 2]]
+                                                         - points[row])))
+    return worst, worst_point, in_contact
+
+
+def check_trajectories(peer, scenarios, dt=CHECK_DT):
+    """The trajectories of `scenarios` with MuJoCo's RK4 at step dt against simulate()
+    at rtol 1e-10: largest differences of the vertical GRF (BW) and of phi and theta3
+    (rad) over the samples."""
+    rows = []
+    user, qpos0, qvel0 = peer.inputs(scenarios)
+    sc0 = scenarios[0]
+    times, grf, _, states = peer.run(user, qpos0, qvel0, dt, sc0.solver.duration,
+                                     sc0.solver.sample_dt, record=True,
+                                     integrator=mujoco.mjtIntegrator.mjINT_RK4)
+    for i, sc in enumerate(scenarios):
+        tight = replace(sc, solver=replace(sc.solver, method="adaptive", rtol=1e-10,
+                                           atol=1e-12, max_step=1e-3))
+        ts = heelstrike.simulate(tight).timeseries
+        assert np.allclose(ts.time_s.to_numpy(), times, rtol=0.0, atol=1e-12)
+        q, _ = from_mujoco(states[i, :, :6], states[i, :, 6:])
+        weight = sc.body.weight
+        rows.append({
+            "stiffness": sc.surface.stiffness,
+            "grf_bw": float(np.max(np.abs(grf[i] - ts.grf_y_N.to_numpy())) / weight),
+            "peak_bw": float(np.max(ts.grf_y_N.to_numpy()) / weight),
+            "phi": float(np.max(np.abs(q[:, 2] - ts.phi_rad.to_numpy()))),
+            "theta3": float(np.max(np.abs(q[:, 5] - ts.theta3_rad.to_numpy()))),
+        })
+    return rows
+
+
+# --- the run -------------------------------------------------------------------------------
+
+INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER,
+               "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+               "RK4": mujoco.mjtIntegrator.mjINT_RK4}
+
+
+def checked_conditions(spec, count):
+    """Ids of the checked conditions (count - 2 random ones, the softest and the
+    stiffest) and their reference impact peaks: simulate(), adaptive at REFERENCE_RTOL."""
+    stiffness = np.array([p["surface.stiffness"] for p in spec.points])
+    extremes = [int(np.argmin(stiffness)), int(np.argmax(stiffness))]
+    others = np.setdiff1d(np.arange(len(stiffness)), extremes)
+    rng = np.random.default_rng(0)
+    ids = np.unique(np.concatenate([
+        rng.choice(others, size=min(max(count - 2, 0), len(others)), replace=False),
+        extremes]))
+    scenarios, reference = [], []
+    for i in ids:
+        data = condition_dict(spec, int(i))
+        data["solver"] = {"duration": data["solver"]["duration"],
+                          "sample_dt": data["solver"]["sample_dt"], "method": "adaptive",
+                          "rtol": REFERENCE_RTOL, "atol": REFERENCE_RTOL * 1e-2}
+        sc = heelstrike.scenario_from_dict(data)
+        scenarios.append(sc)
+        reference.append(heelstrike.simulate(sc).summary["impact_peak_bw"])
+    return ids, scenarios, np.array(reference), extremes
+
+
+def sweep_inputs(peer, base, stiffness):
+    """MuJoCo's inputs of the sweep's conditions: the base's, with each stiffness."""
+    user, qpos0, qvel0 = peer.inputs([base])
+    n = len(stiffness)
+    user = np.repeat(user, n, axis=0)
+    user[:, U_STIFFNESS] = stiffness
+    return user, np.repeat(qpos0, n, axis=0), np.repeat(qvel0, n, axis=0)
+
+
+def largest_step(peer, name, ladder, inputs, reference, base, path):
+    """The largest step of `ladder` at which MuJoCo's integrator `name` meets the
+    tolerance on the checked conditions: (step, conditions/s on them), or None."""
+    weight = base.body.weight
+    for step in ladder:
+        t0 = time.perf_counter()
+        times, grf, low = peer.run(*inputs, step, base.solver.duration,
+                                   base.solver.sample_dt, path=path,
+                                   integrator=INTEGRATORS[name])
+        rate = len(reference) / (time.perf_counter() - t0)
+        peaks, failed = impact_peaks(times, grf, low, weight)
+        worst, disagree = relative_errors(peaks, reference)
+        ok = worst <= TOLERANCE and disagree == 0 and not failed.any()
+        print(f"  {name} at {step:.3g} s: largest impact-peak difference {worst:.1e}, "
+              f"peak in one and not the other {disagree}, diverged {int(failed.sum())}: "
+              f"{'meets' if ok else 'misses'} {TOLERANCE:g}"
+              + (f" ({rate:.0f} conditions/s on them)" if ok else ""))
+        if ok:
+            return step, rate
+    return None
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--n", type=int, default=10_000)
+    parser.add_argument("--workers", type=int, default=os.cpu_count(),
+                        help="heelstrike's worker processes and MuJoCo's threads")
+    parser.add_argument("--check", type=int, default=40,
+                        help="conditions checked against the reference (the softest and "
+                             "stiffest among them)")
+    parser.add_argument("--method", default="rosenbrock", choices=["rosenbrock", "adaptive"])
+    parser.add_argument("--rtol", type=float, default=1e-3, help="heelstrike's sweep")
+    parser.add_argument("--max-step", type=float, default=2e-3, help="s, heelstrike's sweep")
+    parser.add_argument("--integrator", default="all", choices=["all", *INTEGRATORS],
+                        help="MuJoCo's integrator; 'all': each one's largest step, then "
+                             "the fastest of them on the checked conditions")
+    parser.add_argument("--dt", default="auto",
+                        help="MuJoCo's step, s, or 'auto': the largest of the ladder "
+                             f"{', '.join(f'{d:.3g}' for d in LADDER)} that meets the "
+                             "tolerance")
+    parser.add_argument("--path", default="loop", choices=["loop", "rollout", "batch"],
+                        help="MuJoCo's batch path (see the module docstring)")
+    args = parser.parse_args()
+
+    spec = sweep_from_dict(SPEC(args), root=HERE)
+    n = len(spec.points)
+    base = heelstrike.load_scenario(HERE / "walking-linear.toml")
+    stiffness = np.array([p["surface.stiffness"] for p in spec.points])
+    ids, checked, reference, extremes = checked_conditions(spec, args.check)
+    print(f"reference: simulate(), adaptive at rtol {REFERENCE_RTOL:g}, of {len(ids)} "
+          f"checked conditions (k {stiffness[ids].min():.3g}-{stiffness[ids].max():.3g} N/m; "
+          f"{int(np.isnan(reference).sum())} without a distinct impact peak)")
+
+    # MuJoCo: the model, and the checks of the mapping
+    peer = MujocoPeer(base, "Euler", nthread=args.workers)
+    inputs = peer.inputs(checked)
+    # the timed run builds its inputs from the spec's numbers: they must be the rows the
+    # validated scenarios give
+    built = sweep_inputs(peer, base, stiffness[ids])
+    assert all(np.array_equal(a, b) for a, b in zip(built, inputs)), "inputs differ"
+    acc, point, in_contact = check_accelerations(peer, base)
+    print(f"mapping: MuJoCo's qacc against heelstrike's accelerations at 20 random states "
+          f"({in_contact} in contact): largest relative difference {acc:.1e}; sites "
+          f"against heelstrike's points {point:.1e} m")
+    assert acc < 1e-9 and point < 1e-12, "the MuJoCo model is not heelstrike's"
+    for r in check_trajectories(peer, [checked[int(np.searchsorted(ids, e))]
+                                       for e in extremes]):
+        print(f"trajectory, MuJoCo RK4 at {CHECK_DT:g} s against simulate() at rtol 1e-10, "
+              f"k = {r['stiffness']:.3g} N/m: vertical GRF {r['grf_bw']:.1e} BW (peak "
+              f"{r['peak_bw']:.2f} BW), phi {r['phi']:.1e} rad, theta3 {r['theta3']:.1e} rad")
+        assert r["grf_bw"] < 2e-4 and r["phi"] < 2e-6 and r["theta3"] < 2e-6, \
+            "MuJoCo's trajectory does not follow heelstrike's"
+
+    # MuJoCo: the largest step that meets the tolerance on the checked conditions, for
+    # each integrator; the fastest of them runs the sweep
+    ladder = LADDER if args.dt == "auto" else (float(args.dt),)
+    names = list(INTEGRATORS) if args.integrator == "all" else [args.integrator]
+    found = {}
+    print(f"MuJoCo's step, on the {len(ids)} checked conditions:")
+    for name in names:
+        result = largest_step(peer, name, ladder, inputs, reference, base, args.path)
+        if result is not None:
+            found[name] = result
+    if not found:
+        raise SystemExit("no MuJoCo step of the ladder meets the tolerance")
+    integrator = max(found, key=lambda k: found[k][1])
+    dt = found[integrator][0]
+
+    # the timed runs, each compiled beforehand: MuJoCo, then heelstrike
+    duration, sample_dt = base.solver.duration, base.solver.sample_dt
+    t0 = time.perf_counter()
+    u_all, q_all, v_all = sweep_inputs(peer, base, stiffness)
+    mj_peaks = np.empty(n)
+    mj_failed = np.zeros(n, dtype=bool)
+    t_metrics = 0.0
+    for a in range(0, n, 1000):            # 1,000 conditions' samples at a time: 24 MB
+        rows = slice(a, min(a + 1000, n))
+        times, grf, low = peer.run(u_all[rows], q_all[rows], v_all[rows], dt, duration,
+                                   sample_dt, path=args.path,
+                                   integrator=INTEGRATORS[integrator])
+        t1 = time.perf_counter()
+        mj_peaks[rows], mj_failed[rows] = impact_peaks(times, grf, low, base.body.weight)
+        t_metrics += time.perf_counter() - t1
+    wall_mj = time.perf_counter() - t0
+
+    heelstrike.simulate(heelstrike.scenario_from_dict(condition_dict(spec, 0)))
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        table = sweep(spec, Path(tmp) / "bench.parquet", workers=args.workers, progress=False)
+        wall_hs = time.perf_counter() - t0
+    table = table.set_index("condition_id")
+    hs_peaks = table.impact_peak_bw.to_numpy(float)
+    hs_worst, hs_disagree = relative_errors(hs_peaks[ids], reference)
+    mj_worst, mj_disagree = relative_errors(mj_peaks[ids], reference)
+
+    rate_hs, rate_mj = n / wall_hs, n / wall_mj
+    print(f"heelstrike {heelstrike.__version__}: {n} conditions "
+          f"({int((table.status != 'ok').sum())} failed) on {args.workers} workers in "
+          f"{wall_hs:.1f} s = {rate_hs:.0f} conditions/s ({args.method}, rtol {args.rtol:g}, "
+          f"steps of at most {args.max_step:g} s); largest impact-peak difference of the "
+          f"checked conditions from the reference {hs_worst:.1e} ({hs_disagree} disagree on "
+          f"having one)")
+    print(f"MuJoCo {mujoco.__version__}: {n} conditions ({int(mj_failed.sum())} diverged) on "
+          f"{args.workers} threads in {wall_mj:.1f} s = {rate_mj:.0f} conditions/s "
+          f"({integrator} at {dt:.3g} s, {int(round(duration / dt))} steps each, path "
+          f"{args.path!r}; the impact metrics {t_metrics:.1f} s of it, on one core); largest "
+          f"impact-peak difference of the checked conditions from the reference "
+          f"{mj_worst:.1e} ({mj_disagree} disagree on having one)")
+    print(f"ratio at equal accuracy (every checked impact peak within {TOLERANCE:g} of the "
+          f"reference): heelstrike / MuJoCo = {rate_hs / rate_mj:.2f}x; per condition and "
+          f"core: heelstrike {1e3 * wall_hs * args.workers / n:.1f} ms, MuJoCo "
+          f"{1e3 * wall_mj * args.workers / n:.1f} ms")
+    worst, disagree = relative_errors(mj_peaks, hs_peaks)
+    where = np.isfinite(mj_peaks) != np.isfinite(hs_peaks)
+    band = (f", at k = {stiffness[where].min():.4g}-{stiffness[where].max():.4g} N/m"
+            if where.any() else "")
+    print(f"every condition: MuJoCo's impact peaks against heelstrike's sweep differ by at "
+          f"most {worst:.1e} ({disagree} of {n} disagree on having one{band})")
+
+
+if __name__ == "__main__":
+    main()
