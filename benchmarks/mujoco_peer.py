@@ -74,18 +74,19 @@ the state every sample_dt = 0.1 ms, as heelstrike's, and the impact peak is
 heelstrike.metrics.impact_metrics on them (first contact located between samples from
 the lowest point's height; the impact peak does not depend on it).
 
-Measured on this 2-core machine, shared with other work (timings vary by tens of per
-cent between runs), 10,000 conditions, MuJoCo 4.0.1:
-  heelstrike  27.5 s = 364 conditions/s; largest checked impact-peak error 6.1e-4
-  MuJoCo      127.4 s = 78 conditions/s (Euler, 2.5e-5 s; 1.7 s of it the metrics);
-              largest checked impact-peak error 3.1e-3
-  ratio       heelstrike 4.6x MuJoCo's conditions per second at equal accuracy
-              (5.5 against 25.5 ms per condition and core)
+Measured on this 2-core machine (timings vary by tens of per cent between runs), two
+runs of 10,000 conditions each, MuJoCo 4.0.1 (docs/sweeps.md quotes the second):
+  heelstrike  27.5 s = 364 conditions/s, and 24.9 s = 402 conditions/s; largest
+              checked impact-peak error 6.1e-4 in both
+  MuJoCo      127.4 s = 78 conditions/s (Euler, 2.5e-5 s), and 121.0 s = 83
+              conditions/s (implicitfast, 2.5e-5 s, within noise of Euler); largest
+              checked impact-peak error 3.1e-3 in both
+  ratio       heelstrike 4.6x and 4.9x MuJoCo's conditions per second at equal accuracy
 Over all 10,000 conditions the two engines' impact peaks differ by at most 3.8e-3,
-and 15 disagree on having one: the presence of a distinct impact peak flips back and
-forth with k between about 1.257e4 and 1.28e4 N/m (30 of the conditions), where its
-prominence is at the definition's 1 % BW threshold, at slightly different k in each
-engine and in the reference itself.
+and 15 disagree on having one, all with k between about 1.24e4 and 1.29e4 N/m, where
+the distinct impact peak's prominence is at the definition's 1 % BW threshold and its
+presence flips back and forth with k, at slightly different k in each engine and in
+the reference itself.
 """
 
 import argparse

@@ -74,14 +74,13 @@ def test_reduced_stage_solve_equals_the_full_linear_system():
     active = np.array([True, False])
     n = x.shape[0]
     cols = I._jacobian_columns(P)
-    assert list(cols[:12]) == list(range(12))
     f0, work, f1 = np.empty(n), np.empty(n), np.empty(n)
     D.rhs(P, x, active, f0)
     J = np.zeros((n, len(cols)))
     I._jacobian(P, x, active, f0, cols, J, work, f1)
     full = np.zeros((n, n))
     full[:, cols] = J
-    others = np.array([L.DISSIPATED, L.ACTUATOR])
+    others = I._coupled_rows()
     rng = np.random.default_rng(3)
     for h in (1e-5, 1e-3, 2e-2):
         W = np.empty((len(cols), len(cols)))
@@ -92,3 +91,44 @@ def test_reduced_stage_solve_equals_the_full_linear_system():
         I._solve_stage(W, piv, J, h, cols, others, k, work)
         want = np.linalg.solve(np.eye(n) - h * I._RGAMMA * full, b)
         np.testing.assert_allclose(k, want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+
+
+def _structure_cases():
+    from heelstrike.scenario import builtin_names
+
+    cases = [heelstrike.builtin_scenario(name) for name in builtin_names()]
+    cases.append(build(surface={"contact": "hunt-crossley", "stiffness": 1e7,
+                                "exponent": 1.5, "dissipation": 0.5, "friction": "coulomb"}))
+    return cases
+
+
+def test_rates_outside_the_jacobian_columns_and_coupled_rows_are_constant():
+    """What the reduced solve assumes: d rhs / d y is zero outside `_jacobian_columns`,
+    and its rows outside those columns and `_coupled_rows` are zero, on every built-in
+    (MODEL.md and layered laws, 0-2 layers, with and without support, fixed foot or
+    foot alone) and a Hunt-Crossley surface, in and out of contact."""
+    from heelstrike.core import dynamics as D, layout as L
+    from heelstrike.model import initial_state, pack_parameters
+
+    rng = np.random.default_rng(11)
+    for sc in _structure_cases():
+        P, x0 = pack_parameters(sc), initial_state(sc)
+        cols = set(I._jacobian_columns(P).tolist())
+        rows = cols | set(I._coupled_rows().tolist())
+        n = x0.shape[0]
+        for _ in range(5):
+            x = x0.copy()
+            x[:L.QD + 6] += rng.normal(scale=[0.005] * 6 + [0.2] * 6)
+            x[L.LAYERS:L.FLAGS] = np.abs(rng.normal(scale=1e-3, size=L.FLAGS - L.LAYERS))
+            x[L.TIME] = rng.uniform(0.0, 0.2)
+            active = rng.random(L.N_POINTS) < 0.7
+            f0, f1 = np.empty(n), np.empty(n)
+            D.rhs(P, x, active, f0)
+            for c in range(n):
+                y = x.copy()
+                y[c] += 1e-6 * max(1.0, abs(x[c]))
+                D.rhs(P, y, active, f1)
+                changed = np.nonzero(f1 != f0)[0]
+                if c not in cols:
+                    assert len(changed) == 0, (sc.name, c, changed)
+                assert set(changed.tolist()) <= rows, (sc.name, c, changed)

@@ -5,13 +5,11 @@ q = (x, y, phi, theta1, theta2, theta3), solved as one system. The foot is the
 floating base (link 0, two sliding joints and one rotary joint, the "hard
 constraint" of the thesis, section V.D); shank, thigh and trunk hang on it.
 
-The mass matrix and bias forces come from recursive Newton-Euler inverse
-dynamics (thesis Eqs. 4.4-4.8) by the unit-acceleration method (Eqs.
-4.10-4.13): column j of M is the generalized force that produces a unit
-acceleration of coordinate j with zero rates and no gravity, and
-h(q, qdot) is the generalized force needed for zero acceleration. The same
-inverse dynamics, given the actual accelerations, yields the joint reaction
-forces every run reports.
+The mass matrix and bias forces come from the bodies' centre-of-mass Jacobians in
+one pass (Kane's form, `mass_and_bias`). Recursive Newton-Euler inverse dynamics
+(thesis Eqs. 4.4-4.8, `rnea`) gives the joint reaction forces every run reports,
+and is the tests' cross-check of M (the unit-acceleration method, Eqs. 4.10-4.13)
+and of h (zero accelerations).
 """
 
 import numpy as np

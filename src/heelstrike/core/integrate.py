@@ -383,6 +383,8 @@ _RB = np.array([0.24212380706095346, -1.2232505839045147, 1.5452602553351020,
 _RBHAT = np.array([0.37810903145819369, -0.096042292212423178, 0.5,
                    0.21793326075422950])
 _R_STAGES = 4
+# the Jacobian's first columns are q then qdot, adjacent (`_jacobian_columns`, `_factor`)
+assert L.Q == 0 and L.QD == L.N_Q
 # a Jacobian older than this many accepted steps is recomputed
 JACOBIAN_AGE = 5
 
@@ -394,8 +396,8 @@ def _jacobian_columns(P):
     (The energy accumulators and the flags feed nothing back; their columns are zero.)"""
     cols = np.empty(L.N_STATE, dtype=np.int64)
     n = 0
-    for j in range(12):
-        cols[n] = j
+    for j in range(2 * L.N_Q):
+        cols[n] = L.Q + j
         n += 1
     if P[L.CONTACT_LAW] == L.LAW_LAYERED:
         for p in range(L.N_POINTS):
@@ -406,6 +408,14 @@ def _jacobian_columns(P):
         cols[n] = L.TIME
         n += 1
     return cols[:n]
+
+
+@njit(cache=True)
+def _coupled_rows():
+    """The rows outside `_jacobian_columns` whose rates depend on the state: the energy
+    accumulators. (The flags, unused layers and the time have constant rates; a test
+    checks this on every contact law, layer count, support and fixed coordinates.)"""
+    return np.array([L.DISSIPATED, L.ACTUATOR])
 
 
 @njit(cache=True)
@@ -422,9 +432,9 @@ def _jacobian(P, y, active, f0, cols, J, work, f1):
         for i in range(y.shape[0]):
             J[i, a] = (f1[i] - f0[i]) / step
         work[c] = y[c]
-    for i in range(6):
+    for i in range(L.N_Q):
         J[L.Q + i, :] = 0.0
-        J[L.Q + i, 6 + i] = 1.0
+        J[L.Q + i, L.N_Q + i] = 1.0
     return cols.shape[0]
 
 
@@ -436,13 +446,13 @@ def _factor(J, h, cols, W, piv):
     the block of qdot, the layers and the time (`cols[6:]`, 11 of 17 unknowns for a
     two-layer chain), W = I - hg J_rr - hg^2 J_rq, LU-factored in place with partial
     pivoting. False if singular. `_solve_stage` recovers the rest."""
-    m = cols.shape[0] - 6
+    m = cols.shape[0] - L.N_Q
     hg = h * _RGAMMA
     for a in range(m):
-        row = cols[6 + a]
+        row = cols[L.N_Q + a]
         for b in range(m):
-            W[a, b] = -hg * J[row, 6 + b]
-        for b in range(6):                      # through k_q = b_q + hg k_qdot
+            W[a, b] = -hg * J[row, L.N_Q + b]
+        for b in range(L.N_Q):                  # through k_q = b_q + hg k_qdot
             W[a, b] -= hg * hg * J[row, b]
         W[a, a] += 1.0
     for k in range(m):
@@ -474,18 +484,18 @@ def _solve_stage(W, piv, J, h, cols, others, b, work):
     """Solve (I - h gamma J) k = b in place with the factors of `_factor`: the reduced
     block, then k_q = b_q + hg k_qdot, then k_B = b_B + hg J_B k for the rows outside
     `cols` whose rates depend on the state (`others`)."""
-    m = cols.shape[0] - 6
+    m = cols.shape[0] - L.N_Q
     hg = h * _RGAMMA
     for a in range(m):
-        row = cols[6 + a]
+        row = cols[L.N_Q + a]
         acc = 0.0
-        for j in range(6):
+        for j in range(L.N_Q):
             acc += J[row, j] * b[L.Q + j]
         work[a] = b[row] + hg * acc
     _solve_factored(W, piv, work, m)
     for a in range(m):
-        b[cols[6 + a]] = work[a]
-    for j in range(6):
+        b[cols[L.N_Q + a]] = work[a]
+    for j in range(L.N_Q):
         b[L.Q + j] += hg * work[j]
     for i in others:
         acc = 0.0
@@ -595,9 +605,7 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
     active = np.empty(L.N_POINTS, dtype=np.bool_)
     theta_fn = np.empty((L.N_POINTS, 2))
     layered = P[L.CONTACT_LAW] == L.LAW_LAYERED
-    # of the rows outside `cols`, only the energy accumulators depend on the state (the
-    # flags, unused layers and the time have constant rates)
-    others = np.array([L.DISSIPATED, L.ACTUATOR])
+    others = _coupled_rows()
     _initial_flags(P, y, g, inside, pushing, active, layered)
 
     t = t0
