@@ -217,7 +217,9 @@ def load_sweep(path):
 
 def _set(tree, dotted, value):
     """Set `dotted` in the scenario tree; a number picks an element of an existing list
-    (`surface.layers.0.stiffness`). Returns a problem text, or None."""
+    (`surface.layers.0.stiffness`). The tables and lists on the way are copied first,
+    so a tree that shares the rest with the base leaves the base as it was. Returns a
+    problem text, or None."""
     parts = dotted.split(".")
     node = tree
     for depth, part in enumerate(parts):
@@ -227,25 +229,30 @@ def _set(tree, dotted, value):
                 where = ".".join(parts[:depth])
                 return (f"{dotted}: {where} is a list of {len(node)} in the base scenario; "
                         f"after it give an index 0..{len(node) - 1}, got {part!r}")
+            index = int(part)
             if last:
-                node[int(part)] = value
+                node[index] = value
             else:
-                node = node[int(part)]
+                node[index] = _copy(node[index])
+                node = node[index]
             continue
         if last:
             node[part] = value
             break
         child = node.get(part)
-        if not isinstance(child, (dict, list)):
-            child = {}
-            node[part] = child
-        node = child
+        node[part] = _copy(child) if isinstance(child, (dict, list)) else {}
+        node = node[part]
     return None
 
 
+def _copy(container):
+    return dict(container) if isinstance(container, dict) else list(container)
+
+
 def condition_dict(spec, index):
-    """The scenario dict of condition `index`: the base with its varied keys set."""
-    data = json.loads(json.dumps(spec.base))            # a deep copy of plain data
+    """The scenario dict of condition `index`: the base with its varied keys set (only
+    the tables on their paths are copied; parsing a scenario does not change its dict)."""
+    data = dict(spec.base)
     for key, value in spec.points[index].items():
         _set(data, key, value)
     data["name"] = f"{spec.base.get('name', spec.base_name)}#{index}"

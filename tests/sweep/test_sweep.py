@@ -256,6 +256,11 @@ def test_a_number_in_a_key_picks_a_list_element(tmp_path):
         want = heelstrike.simulate(heelstrike.scenario_from_dict(data)).summary
         assert table.peak_grf_y_N.iloc[i] == pytest.approx(want["peak_grf_y_N"], rel=1e-12)
     assert table.peak_grf_y_N.iloc[1] > table.peak_grf_y_N.iloc[0]
+    # the conditions share the base's untouched tables; the varied ones are copies
+    assert s.base["surface"]["layers"][0]["stiffness"] == 1e6
+    first, second = sw.condition_dict(s, 0), sw.condition_dict(s, 1)
+    assert first["surface"]["layers"][0]["stiffness"] == "5e4 N/m"
+    assert first["body"] is s.base["body"]
 
 
 @pytest.mark.parametrize("key", ["initial.heel_velocity.7", "initial.heel_velocity.x"])
