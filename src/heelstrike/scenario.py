@@ -650,24 +650,28 @@ def _parse_solver(table, pr):
     return Solver(**out)
 
 
-_BODY_CACHE = {}
+_PARSE_CACHE = {}
 
 
-def _cached_body(table, pr):
-    """_parse_body, remembered for tables that parsed without a problem: a sweep's
-    conditions mostly share one body, and its 40-odd quantities dominate validation."""
+def _remembered(kind, table, context, pr, parse):
+    """parse(), remembered for tables that parsed without a problem: a sweep's
+    conditions mostly share their body, start and control tables, and parsing them
+    (the body alone has 40-odd quantities) dominated a sweep's validation. `context`,
+    what the result depends on besides the table (the body, the start posture), is
+    matched by identity; the results are immutable."""
     try:
-        key = json.dumps(table, sort_keys=True)
+        key = (kind, json.dumps(table, sort_keys=True), id(context))
     except (TypeError, ValueError):
-        return _parse_body(table, pr)
-    if key in _BODY_CACHE:
-        return _BODY_CACHE[key]
+        return parse()
+    hit = _PARSE_CACHE.get(key)
+    if hit is not None and hit[0] is context:
+        return hit[1]
     before = len(pr.items)
-    parsed = _parse_body(table, pr)
-    if len(pr.items) == before and parsed[0] is not None:
-        if len(_BODY_CACHE) > 256:
-            _BODY_CACHE.clear()
-        _BODY_CACHE[key] = parsed
+    parsed = parse()
+    if len(pr.items) == before:
+        if len(_PARSE_CACHE) > 1024:
+            _PARSE_CACHE.clear()
+        _PARSE_CACHE[key] = (context, parsed)
     return parsed
 
 
@@ -678,11 +682,15 @@ def scenario_from_dict(data, *, source="scenario"):
     """
     pr = _Problems()
     data = pr.check_keys(data, TOP_KEYS, "scenario")
-    body, segments = _cached_body(data.get("body", {}), pr)
+    tables = {key: data.get(key, {}) for key in ("body", "initial", "control")}
+    body, segments = _remembered("body", tables["body"], None, pr,
+                                 lambda: _parse_body(tables["body"], pr))
     surface = _parse_surface(data.get("surface", {}), body, pr)
     footwear = _parse_footwear(data.get("footwear", {}), surface, pr)
-    q0, qdot0 = _parse_initial(data.get("initial", {}), body, pr)
-    control = _parse_control(data.get("control", {}), q0, pr)
+    q0, qdot0 = _remembered("initial", tables["initial"], body, pr,
+                            lambda: _parse_initial(tables["initial"], body, pr))
+    control = _remembered("control", tables["control"], q0, pr,
+                          lambda: _parse_control(tables["control"], q0, pr))
     support = _parse_support(data.get("support", {}), pr)
     solver = _parse_solver(data.get("solver", {}), pr)
     constraints = pr.check_keys(data.get("constraints", {}), CONSTRAINT_KEYS, "constraints")

@@ -194,3 +194,24 @@ def test_layered_needs_adaptive_and_at_most_four_elements():
     layer = {"name": "mat", "stiffness": 1e6, "damping": 100}
     assert "at most 4 are allowed" in problems(
         surface={"contact": "layered", "layers": [layer] * 3}, footwear={"preset": "soft-shoe"})
+
+
+def test_remembered_tables_still_validate_every_changed_copy():
+    """Parsed body, start and control tables are remembered for sweeps; a changed copy
+    of a remembered table must still be parsed, and report its problem."""
+    from heelstrike.scenario import builtin_dict, scenario_from_dict
+
+    data = builtin_dict("walking-heel-strike")
+    first = scenario_from_dict(data)
+    assert scenario_from_dict(data) == first
+    bad_start = {**data, "initial": {**data["initial"], "foot_angle": "nan deg"}}
+    with pytest.raises(ScenarioError, match="initial.foot_angle"):
+        scenario_from_dict(bad_start)
+    bad_gain = {**data, "control": {**data["control"], "kp": ["-1 N*m/rad"] * 3}}
+    with pytest.raises(ScenarioError, match="control.kp"):
+        scenario_from_dict(bad_gain)
+    # the control's goal is the start posture: a new start must give a new goal
+    other = scenario_from_dict({**data, "initial": {
+        **data["initial"], "segment_angles": ["105 deg", "110 deg", "95 deg"]}})
+    assert other.control.goal == tuple(other.q0[3:]) != first.control.goal
+    assert scenario_from_dict(data) == first
