@@ -82,6 +82,7 @@ runs of 10,000 conditions each, MuJoCo 4.0.1 (docs/sweeps.md quotes the second):
               conditions/s (implicitfast, 2.5e-5 s, within noise of Euler); largest
               checked impact-peak error 3.1e-3 in both
   ratio       heelstrike 4.6x and 4.9x MuJoCo's conditions per second at equal accuracy
+              (a third run, in a slow hour: 335 against 77 conditions/s, 4.3x)
 Over all 10,000 conditions the two engines' impact peaks differ by at most 3.8e-3,
 and 15 disagree on having one, all with k between about 1.24e4 and 1.29e4 N/m, where
 the distinct impact peak's prominence is at the definition's 1 % BW threshold and its
