@@ -264,6 +264,48 @@ def _switch(P, y, t, g, theta_fn, theta_event, h, inside, pushing, active, layer
 
 
 @njit(cache=True)
+def _before_step(n_steps, max_steps, t, t_end, h, h_max, samples, sample_times, i_sample, y):
+    """The checks before each step of an adaptive integrator: (go on?, status, the step
+    size to try). A run that an event step ended a round-off short of t_end is complete:
+    the rest of the samples hold y."""
+    if n_steps >= max_steps:
+        return False, TOO_MANY_STEPS, h
+    if t_end - t <= END_TOLERANCE * max(1.0, abs(t_end)):
+        _hold(samples, sample_times, i_sample, y, np.inf)
+        return False, OK, h
+    h = min(h, h_max, t_end - t)
+    if h < 1e-13:
+        return False, STEP_UNDERFLOW, h
+    return True, OK, h
+
+
+@njit(cache=True)
+def _shrink(err, exponent):
+    """Step-size factor after a rejected step of an embedded pair whose error goes as
+    h^exponent (a non-finite error: the smallest factor)."""
+    if not np.isfinite(err):
+        return 0.2
+    return max(0.2, 0.9 * err ** (-1.0 / exponent))
+
+
+@njit(cache=True)
+def _growth(err, exponent, cap, rejected):
+    """Step-size factor for the next step after an accepted one (at most 1 right after
+    a rejection)."""
+    factor = cap if err == 0.0 else min(cap, 0.9 * err ** (-1.0 / exponent))
+    return min(1.0, factor) if rejected else factor
+
+
+@njit(cache=True)
+def _record(stats, n_steps, n_rejected, n_rhs, n_events, t):
+    stats[0] = n_steps
+    stats[1] = n_rejected
+    stats[2] = n_rhs
+    stats[3] = n_events
+    stats[4] = t
+
+
+@njit(cache=True)
 def adaptive(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
              samples, event_log, stats):
     """Integrate from t0 to t_end, writing the state at `sample_times` into `samples`.
@@ -294,16 +336,9 @@ def adaptive(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
     h = min(h_max, 1e-5, t_end - t0)
     status = OK
     while t < t_end:
-        if n_steps >= max_steps:
-            status = TOO_MANY_STEPS
-            break
-        if t_end - t <= END_TOLERANCE * max(1.0, abs(t_end)):
-            # an event step ended a round-off short of t_end: the run is complete
-            _hold(samples, sample_times, i_sample, y, np.inf)
-            break
-        h = min(h, h_max, t_end - t)
-        if h < 1e-13:
-            status = STEP_UNDERFLOW
+        go, status, h = _before_step(n_steps, max_steps, t, t_end, h, h_max, samples,
+                                     sample_times, i_sample, y)
+        if not go:
             break
         step_rejected = False
         while True:
@@ -314,18 +349,13 @@ def adaptive(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
                 break
             n_rejected += 1
             step_rejected = True
-            if np.isfinite(err):
-                h *= max(0.2, 0.9 * err ** -0.2)
-            else:
-                h *= 0.2
+            h *= _shrink(err, 5.0)
             if h < 1e-13:
                 break
         if h < 1e-13:
             status = STEP_UNDERFLOW
             break
-        factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
-        if step_rejected:
-            factor = min(1.0, factor)
+        factor = _growth(err, 5.0, 10.0, step_rejected)
 
         theta_event = _scan_events(P, K, False, h, y, y_new, g, inside, pushing, layered,
                                    theta_fn)
@@ -356,11 +386,7 @@ def adaptive(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
             break
         rhs(P, y, active, K[0])
         n_rhs += 1
-    stats[0] = n_steps
-    stats[1] = n_rejected
-    stats[2] = n_rhs
-    stats[3] = n_events
-    stats[4] = t
+    _record(stats, n_steps, n_rejected, n_rhs, n_events, t)
     return status
 
 
@@ -620,16 +646,9 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
     h = min(h_max, 1e-5, t_end - t0)
     status = OK
     while t < t_end:
-        if n_steps >= max_steps:
-            status = TOO_MANY_STEPS
-            break
-        if t_end - t <= END_TOLERANCE * max(1.0, abs(t_end)):
-            # an event step ended a round-off short of t_end: the run is complete
-            _hold(samples, sample_times, i_sample, y, np.inf)
-            break
-        h = min(h, h_max, t_end - t)
-        if h < 1e-13:
-            status = STEP_UNDERFLOW
+        go, status, h = _before_step(n_steps, max_steps, t, t_end, h, h_max, samples,
+                                     sample_times, i_sample, y)
+        if not go:
             break
         step_rejected = False
         while True:
@@ -653,18 +672,13 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
                 n_rhs += _jacobian(P, y, active, f0, cols, J, work, f1)
                 age = 0
             step_rejected = True
-            if np.isfinite(err):
-                h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
-            else:
-                h *= 0.2
+            h *= _shrink(err, 3.0)
             if h < 1e-13:
                 break
         if h < 1e-13:
             status = STEP_UNDERFLOW
             break
-        factor = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** (-1.0 / 3.0))
-        if step_rejected:
-            factor = min(1.0, factor)
+        factor = _growth(err, 3.0, 5.0, step_rejected)
         rhs(P, y_new, active, f1)
         n_rhs += 1
 
@@ -707,11 +721,7 @@ def rosenbrock(P, x0, t0, t_end, sample_times, rtol, atol, h_max, max_steps,
         rhs(P, y, active, f0)
         n_rhs += 1 + _jacobian(P, y, active, f0, cols, J, work, f1)
         age = 0
-    stats[0] = n_steps
-    stats[1] = n_rejected
-    stats[2] = n_rhs
-    stats[3] = n_events
-    stats[4] = t
+    _record(stats, n_steps, n_rejected, n_rhs, n_events, t)
     return status
 
 
@@ -780,9 +790,5 @@ def fixed_step(P, x0, t0, n_steps, dt, stride, method, samples, stats):
         if step % stride == 0:
             _store_flags(P, y, active)
             samples[step // stride, :] = y
-    stats[0] = step
-    stats[1] = 0
-    stats[2] = n_rhs
-    stats[3] = 0
-    stats[4] = t
+    _record(stats, step, 0, n_rhs, 0, t)
     return status
