@@ -109,6 +109,7 @@ from heelstrike.core import dynamics, layout as L
 from heelstrike.metrics import impact_metrics
 from heelstrike.model import initial_state, pack_parameters
 from heelstrike.sweep import condition_dict, sweep, sweep_from_dict
+from sweep_walking import walking_sweep   # benchmarks/ is the script's folder
 
 HERE = Path(__file__).resolve().parent
 # s, the MuJoCo steps tried, largest first: the issue's ladder, with the two steps between
@@ -120,14 +121,8 @@ CHECK_DT = 1e-6                  # s, the MuJoCo step of the trajectory check (R
 
 
 def SPEC(args):
-    """The sweep: contact stiffness log-uniform, heelstrike's sweep solver settings."""
-    return {
-        "base": "walking-linear.toml",
-        "grid": {"solver.method": [args.method], "solver.rtol": [args.rtol],
-                 "solver.atol": [args.rtol * 1e-2], "solver.max_step": [args.max_step]},
-        "random": {"n": args.n, "seed": 2026,
-                   "surface.stiffness": {"dist": "log-uniform", "low": "1e4 N/m",
-                                         "high": "5e6 N/m"}}}
+    """The sweep of sweep_walking.py on the linear contact's stiffness."""
+    return walking_sweep(args, base="walking-linear.toml", key="surface.stiffness")
 
 
 # --- the MuJoCo model ----------------------------------------------------------------
@@ -340,24 +335,27 @@ def observe_rows(qpos, qvel, u, grf, low):
 
 # --- the passive-force callback --------------------------------------------------------
 
-@intrinsic
-def _f64_ptr(typingctx, address):
-    """An int64 address as a float64 pointer (for numba.carray)."""
-    sig = types.CPointer(types.float64)(types.int64)
+def _pointer_cast(dtype):
+    """A numba intrinsic that reads an int64 address as a pointer to `dtype` (for
+    numba.carray)."""
+    @intrinsic
+    def cast(typingctx, address):
+        sig = types.CPointer(dtype)(types.int64)
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
-    return sig, codegen
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+        return sig, codegen
+    return cast
 
 
-@intrinsic
-def _i64_ptr(typingctx, address):
-    """An int64 address as an int64 pointer."""
-    sig = types.CPointer(types.int64)(types.int64)
+_f64_ptr = _pointer_cast(types.float64)
+_i64_ptr = _pointer_cast(types.int64)
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
-    return sig, codegen
+
+@njit
+def _array_field(struct, offset, n):
+    """The n doubles that the pointer field at byte `offset` of a struct points to."""
+    return carray(_f64_ptr(carray(_i64_ptr(struct + offset), 1)[0]), n)
 
 
 def data_offsets(model):
@@ -401,10 +399,10 @@ def passive_callback(offsets):
     # (const mjModel*, mjData*): pointers pass as 64-bit integers (x86-64, aarch64)
     @cfunc(types.void(types.int64, types.int64), nopython=True)
     def callback(model, data):
-        qpos = carray(_f64_ptr(carray(_i64_ptr(data + o_qpos), 1)[0]), 6)
-        qvel = carray(_f64_ptr(carray(_i64_ptr(data + o_qvel), 1)[0]), 6)
-        qfrc = carray(_f64_ptr(carray(_i64_ptr(data + o_qfrc), 1)[0]), 6)
-        user = carray(_f64_ptr(carray(_i64_ptr(data + o_user), 1)[0]), N_USER)
+        qpos = _array_field(data, o_qpos, 6)
+        qvel = _array_field(data, o_qvel, 6)
+        qfrc = _array_field(data, o_qfrc, 6)
+        user = _array_field(data, o_user, N_USER)
         t = carray(_f64_ptr(data + o_time), 1)[0]
         apply_forces(qpos, qvel, t, user, qfrc)
     return callback
@@ -438,9 +436,9 @@ def make_loop(offsets):
         nthread = datas.shape[0]
         for w in prange(nthread):
             d = datas[w]
-            qpos = carray(_f64_ptr(carray(_i64_ptr(d + o_qpos), 1)[0]), 6)
-            qvel = carray(_f64_ptr(carray(_i64_ptr(d + o_qvel), 1)[0]), 6)
-            u = carray(_f64_ptr(carray(_i64_ptr(d + o_user), 1)[0]), N_USER)
+            qpos = _array_field(d, o_qpos, 6)
+            qvel = _array_field(d, o_qvel, 6)
+            u = _array_field(d, o_user, N_USER)
             clock = carray(_f64_ptr(d + o_time), 1)
             scratch = np.zeros(6)          # generalized forces of the GRF samples, unused
             for i in range(w, user.shape[0], nthread):

@@ -32,17 +32,17 @@ from heelstrike.sweep import condition_dict, sweep, sweep_from_dict
 HERE = Path(__file__).resolve().parent
 
 
-def SPEC(args):
-    """The sweep: the covering's stiffness drawn log-uniform, the fast solver settings."""
+def walking_sweep(args, base="walking-on-covering.toml", key="surface.layers.0.stiffness"):
+    """The issue's sweep: a stiffness (`key` of `base`) drawn log-uniform from 1e4 to 5e6
+    N/m, with the solver settings of `args` (also benchmarks/mujoco_peer.py's sweep)."""
     return {
-        "base": "walking-on-covering.toml",
+        "base": base,
         # the linearly implicit method: the explicit one is held to about 0.2 ms steps
         # by the stiffness of the regularised friction (docs/sweeps.md)
         "grid": {"solver.method": [args.method], "solver.rtol": [args.rtol],
                  "solver.atol": [args.rtol * 1e-2], "solver.max_step": [args.max_step]},
         "random": {"n": args.n, "seed": 2026,
-                   "surface.layers.0.stiffness": {"dist": "log-uniform", "low": "1e4 N/m",
-                                                  "high": "5e6 N/m"}}}
+                   key: {"dist": "log-uniform", "low": "1e4 N/m", "high": "5e6 N/m"}}}
 
 
 def main():
@@ -55,7 +55,7 @@ def main():
     parser.add_argument("--rtol", type=float, default=1e-3)
     parser.add_argument("--max-step", type=float, default=2e-3, help="s")
     args = parser.parse_args()
-    spec = sweep_from_dict(SPEC(args), root=HERE)
+    spec = sweep_from_dict(walking_sweep(args), root=HERE)
     # compile once outside the timing (cached on disk afterwards)
     heelstrike.simulate(heelstrike.scenario_from_dict(condition_dict(spec, 0)))
     heelstrike.simulate(heelstrike.builtin_scenario("walking-heel-strike"))
@@ -71,7 +71,7 @@ def main():
     if args.check == "all":
         ids = np.arange(len(table))
         # the reference as a second sweep: the same conditions with the default solver
-        ref_spec = sweep_from_dict({k: v for k, v in SPEC(args).items() if k != "grid"},
+        ref_spec = sweep_from_dict({k: v for k, v in walking_sweep(args).items() if k != "grid"},
                                    root=HERE)
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
