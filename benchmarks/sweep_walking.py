@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 import heelstrike
-from heelstrike.sweep import condition_dict, sweep, sweep_from_dict
+from heelstrike.sweep import condition_dict, scenarios, sweep, sweep_from_dict
 
 HERE = Path(__file__).resolve().parent
 
@@ -45,11 +45,19 @@ def walking_sweep(args, base="walking-on-covering.toml", key="surface.layers.0.s
                    key: {"dist": "log-uniform", "low": "1e4 N/m", "high": "5e6 N/m"}}}
 
 
+def _check_count(text):
+    if text == "all":
+        return text
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive whole number or 'all', got {text!r}")
+    return int(text)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--n", type=int, default=10_000)
     parser.add_argument("--workers", type=int, default=os.cpu_count())
-    parser.add_argument("--check", default="100",
+    parser.add_argument("--check", default="100", type=_check_count,
                         help="conditions checked against simulate(): a number, or 'all'")
     parser.add_argument("--method", default="rosenbrock", choices=["rosenbrock", "adaptive"])
     parser.add_argument("--rtol", type=float, default=1e-3)
@@ -60,6 +68,10 @@ def main():
     heelstrike.simulate(heelstrike.scenario_from_dict(condition_dict(spec, 0)))
     heelstrike.simulate(heelstrike.builtin_scenario("walking-heel-strike"))
 
+    t0 = time.perf_counter()
+    scenarios(spec)
+    print(f"validating the conditions alone (in the sweep, while the workers start): "
+          f"{1e3 * (time.perf_counter() - t0) / len(spec.points):.3f} ms per condition")
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         table = sweep(spec, Path(tmp) / "bench.parquet", workers=args.workers, progress=False)
@@ -81,7 +93,7 @@ def main():
         peer = "the reference sweep (default explicit solver)"
     else:
         rng = np.random.default_rng(0)
-        ids = np.sort(rng.choice(len(table), size=min(int(args.check), len(table)),
+        ids = np.sort(rng.choice(len(table), size=min(args.check, len(table)),
                                  replace=False))
         rows, t_peer = {}, 0.0
         for i in ids:
